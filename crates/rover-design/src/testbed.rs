@@ -117,6 +117,7 @@ pub const SEED_TESTBED: [TestbedWheel; 3] = [
 mod tests {
     use super::*;
     use rover_physics::soil::preset;
+    use rover_physics::wheel::equilibrium::LOAD_TOLERANCE;
     use rover_physics::wheel::{ContactParams, WheelGeometry};
 
     #[test]
@@ -147,7 +148,9 @@ mod tests {
             let warm = p.result.unwrap();
             let cold = m.equilibrium(48.0, p.slip, 0.0, None).unwrap();
             let rel = (warm.forces.sinkage_m - cold.forces.sinkage_m).abs() / cold.forces.sinkage_m;
-            assert!(rel < 1e-8, "slip {}: {rel}", p.slip);
+            // Both carry the load to LOAD_TOLERANCE; with d ln Fz / d ln hs ≈ 1 the sinkages
+            // then agree to about twice that.
+            assert!(rel < 4.0 * LOAD_TOLERANCE, "slip {}: {rel}", p.slip);
         }
     }
 }

@@ -45,10 +45,12 @@ proptest! {
         let (hx, hy) = (1e-4 * g.dx_m(), 1e-4 * g.dy_m());
         let fx = (m.height_m(x + hx, y).unwrap() - m.height_m(x - hx, y).unwrap()) / (2.0 * hx);
         let fy = (m.height_m(x, y + hy).unwrap() - m.height_m(x, y - hy).unwrap()) / (2.0 * hy);
-        // Rounding: heights up to 10 m carry ~2e-15 m error, divided by 2h ≥ 1e-5 m.
-        let tol = |d: f64| 1e-8 * (1.0 + 1.0 / d);
-        prop_assert!((s.dz_dx - fx).abs() < tol(g.dx_m()), "dz/dx {} vs FD {fx}", s.dz_dx);
-        prop_assert!((s.dz_dy - fy).abs() < tol(g.dy_m()), "dz/dy {} vs FD {fy}", s.dz_dy);
+        // Rounding: each height is off by a few ulp of the heights (up to 10 m) plus the
+        // slope times the rounding of the coordinate (up to ~140 m from the origin); the
+        // difference of two divides by 2h ≥ 1e-5 m. 16 ulp of margin.
+        let tol = |slope: f64, coord: f64, h: f64| 16.0 * f64::EPSILON * (10.0 + slope.abs() * coord.abs()) / h;
+        prop_assert!((s.dz_dx - fx).abs() < tol(s.dz_dx, x, hx), "dz/dx {} vs FD {fx}", s.dz_dx);
+        prop_assert!((s.dz_dy - fy).abs() < tol(s.dz_dy, y, hy), "dz/dy {} vs FD {fy}", s.dz_dy);
         let n = s.normal();
         prop_assert!((n.norm() - 1.0).abs() < 1e-12);
         prop_assert!((n.x + s.dz_dx * n.z).abs() < 1e-12 && (n.y + s.dz_dy * n.z).abs() < 1e-12);
@@ -70,10 +72,13 @@ proptest! {
     }
 
     #[test]
-    fn height_is_continuous_across_cell_edges(m in map(), ci in 1usize..7, v in 0.0f64..=1.0) {
+    fn height_is_continuous_across_cell_edges(m in map(), ci in 0usize..6, v in 0.0f64..=1.0) {
         let g = *m.grid();
-        prop_assume!(ci < g.nx() - 1);
-        let x = g.x_m(ci);
+        // An interior edge between cells: a grid of two columns has none.
+        if g.nx() < 3 {
+            return Ok(());
+        }
+        let x = g.x_m(1 + ci % (g.nx() - 2));
         let y = g.y0_m() + v * (g.y_max_m() - g.y0_m());
         let eps = 1e-9 * g.dx_m();
         let left = m.height_m(x - eps, y).unwrap();

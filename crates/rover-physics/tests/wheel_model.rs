@@ -3,6 +3,7 @@
 
 use proptest::prelude::*;
 use rover_physics::soil::{PRESET_NAMES, Soil, preset};
+use rover_physics::wheel::equilibrium::LOAD_TOLERANCE;
 use rover_physics::wheel::{ContactParams, Grousers, ShearMode, WheelGeometry, WheelTerrain};
 use rover_physics::{PhysicsError, wheel};
 
@@ -86,6 +87,122 @@ fn default_quadrature_converges_to_a_512_node_reference_within_0_1_percent() {
         }
     }
     assert!(worst > 0.0, "the comparison must have run");
+}
+
+/// The quadrature against a brute-force integration of the documented pieces (seed
+/// eqs. 8, 16, 7, 18): 200 000 midpoint panels over [θr, θf] of `stress::normal_stress`
+/// (eq. 8 with the equivalent front angle in the rear region, evaluated directly) and
+/// Janosi–Hanamoto, for a smooth wheel without slip angle. The midpoint rule's error with
+/// the (θf − θ)^n ends is below 1e-8 of Fz at this panel count, so 1e-5 of Fz measures the
+/// 8-node quadrature and its shared rear stresses (the smooth wheel's error against 512
+/// nodes is below 1e-6).
+#[test]
+fn forces_match_a_brute_force_integration_of_eq_18() {
+    use rover_physics::soil::janosi_hanamoto;
+    use rover_physics::wheel::stress::{normal_stress, shear_displacement_x};
+    let mut checked = 0;
+    for soil_name in ["kls1", "kls1-bevameter", "dry-sand"] {
+        for rebound in [0.0, 0.3] {
+            let contact = ContactParams {
+                rebound_ratio: rebound,
+                ..ContactParams::default()
+            };
+            let (r, b) = (0.06, 0.10);
+            let m = WheelTerrain::new(
+                WheelGeometry::smooth(r, b).unwrap(),
+                preset(soil_name).unwrap(),
+                contact,
+                9.81,
+            )
+            .unwrap();
+            let soil = m.soil();
+            for (hs, slip) in [(0.002, 0.1), (0.004, 0.5), (0.01, 0.9), (0.003, -0.3)] {
+                let got = m.forces(hs, slip, 0.0);
+                let angles = m.contact_angles(hs, slip);
+                let n = m.sinkage_exponent(slip);
+                let k = soil
+                    .pressure_sinkage()
+                    .modulus(b, n, soil.cohesion_pa(), soil.bulk_density_kg_m3() * 9.81);
+                let panels = 200_000;
+                let d = (angles.entry - angles.exit) / panels as f64;
+                let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
+                for i in 0..panels {
+                    let th = angles.exit + (i as f64 + 0.5) * d;
+                    let sigma = normal_stress(th, &angles, r, k, n);
+                    let tau_max = soil.cohesion_pa() + sigma * soil.tan_friction();
+                    let tau = janosi_hanamoto(
+                        tau_max,
+                        shear_displacement_x(th, angles.entry, r, slip),
+                        soil.shear_modulus_x_m(),
+                    );
+                    fx += d * (tau * th.cos() - sigma * th.sin());
+                    fz += d * (tau * th.sin() + sigma * th.cos());
+                    ty += d * tau;
+                }
+                let (fx, fz, ty) = (r * b * fx, r * b * fz, r * r * b * ty);
+                let scale = fz.abs();
+                for (what, a, e, s) in [
+                    ("Fx", got.fx_n, fx, scale),
+                    ("Fz", got.fz_n, fz, scale),
+                    ("Ty", got.ty_nm, ty, r * scale),
+                ] {
+                    assert!(
+                        (a - e).abs() < 1e-5 * s,
+                        "{soil_name} κ {rebound} hs {hs} slip {slip} {what}: {a} vs brute force {e}"
+                    );
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 24);
+}
+
+/// The rate dFz/dhs the load equilibrium's Newton steps use is the derivative of the
+/// normal force the model computes: central differences with a step of 1e-4 hs agree to
+/// 1e-5 relative (their truncation error is below 1e-6 here; at steps near 1e-6 hs
+/// rounding takes over). Smooth wheels and lugged wheels whose rim does not touch,
+/// rebound 0 and 0.3, driving and braking, with and without a slip angle. Where the rim
+/// touches there is no rate (the equilibrium falls back to secant steps).
+#[test]
+fn load_rate_is_the_derivative_of_the_normal_force() {
+    let wheels = [
+        WheelGeometry::smooth(0.06, 0.10).unwrap(),
+        lugged(0.09, 0.11, 24, 0.01, 0.004),
+    ];
+    let mut compared = 0;
+    for soil_name in ["kls1", "kls1-bevameter", "lunar-nominal", "dry-sand"] {
+        for g in wheels {
+            for rebound in [0.0, 0.3] {
+                let contact = ContactParams {
+                    rebound_ratio: rebound,
+                    ..ContactParams::default()
+                };
+                let m = WheelTerrain::new(g, preset(soil_name).unwrap(), contact, 1.625).unwrap();
+                for hs in [0.0005, 0.002, 0.006] {
+                    for slip in [-0.5, -0.1, 0.0, 0.3, 0.9] {
+                        for beta in [0.0, 0.2] {
+                            let (f, rate) = m.forces_and_load_rate(hs, slip, beta);
+                            assert_eq!(f, m.forces(hs, slip, beta));
+                            let Some(rate) = rate else { continue };
+                            let e = 1e-4 * hs;
+                            let fd =
+                                (m.forces(hs + e, slip, beta).fz_n - m.forces(hs - e, slip, beta).fz_n) / (2.0 * e);
+                            assert!(
+                                (rate - fd).abs() < 1e-5 * fd.abs(),
+                                "{soil_name} {g:?} κ {rebound} hs {hs} slip {slip} β {beta}: {rate} vs {fd}"
+                            );
+                            compared += 1;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(compared > 150, "only {compared} points had a rate");
+    // The lugged wheel's rim touches below 10 mm: no rate.
+    let m = WheelTerrain::new(wheels[1], kls1(), ContactParams::default(), 1.625).unwrap();
+    assert_eq!(m.forces_and_load_rate(0.015, 0.3, 0.0).1, None);
 }
 
 #[test]
@@ -245,11 +362,13 @@ fn equilibrium_carries_the_load_and_warm_start_agrees() {
     )
     .unwrap();
     let cold = m.equilibrium(30.0, 0.2, 0.1, None).unwrap();
-    assert!((cold.forces.fz_n - 30.0).abs() <= 1e-9 * 30.0);
+    assert!((cold.forces.fz_n - 30.0).abs() <= LOAD_TOLERANCE * 30.0);
     let warm = m
         .equilibrium(30.0, 0.2, 0.1, Some(cold.forces.sinkage_m * 1.05))
         .unwrap();
-    assert!((warm.forces.sinkage_m - cold.forces.sinkage_m).abs() < 1e-9 * cold.forces.sinkage_m);
+    // Both within LOAD_TOLERANCE of W; with d ln Fz / d ln hs ≈ 1 the sinkages then agree
+    // to about twice that, relative.
+    assert!((warm.forces.sinkage_m - cold.forces.sinkage_m).abs() < 4.0 * LOAD_TOLERANCE * cold.forces.sinkage_m);
     assert!(warm.iterations <= cold.iterations);
 }
 
@@ -446,7 +565,7 @@ proptest! {
         if let Ok(m) = WheelTerrain::new(g, soil, ContactParams::default(), 1.625) {
             match m.equilibrium(load, slip, beta, None) {
                 Ok(e) => {
-                    prop_assert!((e.forces.fz_n - load).abs() <= 1e-9 * load);
+                    prop_assert!((e.forces.fz_n - load).abs() <= LOAD_TOLERANCE * load);
                     prop_assert!(e.forces.sinkage_m > 0.0 && e.forces.sinkage_m <= g.outer_radius_m());
                     prop_assert!(e.dp_per_w().is_finite());
                 }

@@ -129,8 +129,16 @@ pub fn mohr_coulomb(cohesion_pa: f64, tan_friction: f64, normal_stress_pa: f64) 
 /// j < 0.) `modulus_m` is K \[m\] > 0.
 #[inline]
 pub fn janosi_hanamoto(shear_strength_pa: f64, displacement_m: f64, modulus_m: f64) -> f64 {
-    let mag = shear_strength_pa * (1.0 - (-displacement_m.abs() / modulus_m).exp());
-    if displacement_m < 0.0 { -mag } else { mag }
+    janosi_hanamoto_with_decay(shear_strength_pa, displacement_m, modulus_m).0
+}
+
+/// [`janosi_hanamoto`]'s τ \[Pa\] with its decay factor e = e^(−|j|/K) \[-\], from which
+/// the rates follow: ∂τ/∂j = τmax e / K and ∂τ/∂τmax = sign(j) (1 − e).
+#[inline]
+pub fn janosi_hanamoto_with_decay(shear_strength_pa: f64, displacement_m: f64, modulus_m: f64) -> (f64, f64) {
+    let decay = (-displacement_m.abs() / modulus_m).exp();
+    let mag = shear_strength_pa * (1.0 - decay);
+    (if displacement_m < 0.0 { -mag } else { mag }, decay)
 }
 
 /// The raw parameters of a soil, in SI units. Turn into a [`Soil`] with [`Soil::new`].

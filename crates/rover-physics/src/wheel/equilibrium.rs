@@ -4,7 +4,12 @@ use super::model::{WheelForces, WheelTerrain, check_operating_point};
 use crate::error::{PhysicsError, Result, check, positive};
 
 /// Relative tolerance on the normal force: |Fz − W| ≤ `LOAD_TOLERANCE` · W.
-pub const LOAD_TOLERANCE: f64 = 1e-9;
+///
+/// 1e-7 sits an order of magnitude below the default quadrature's own error in Fz on a
+/// smooth wheel (under 1e-6 of Fz against a 512-node rule) and 500 times below it on lugged
+/// wheels (5e-5), so the solve adds nothing visible to the model's discretization error.
+/// From a warm start 0.1 % off, one Newton step lands within about 1e-8.
+pub const LOAD_TOLERANCE: f64 = 1e-7;
 /// Maximum number of force evaluations in one solve.
 pub const MAX_ITERATIONS: usize = 60;
 
@@ -36,12 +41,16 @@ impl WheelTerrain {
     /// The sinkage hs at which Fz(hs) = W, for load W > 0 \[N\], slip λ ∈ [−1, 1] and slip
     /// angle β ∈ (−π/2, π/2) \[rad\].
     ///
-    /// Method: a bracketed, safeguarded secant in log–log coordinates. Fz grows roughly as
-    /// a power of hs (Bekker's closed form gives W ∝ hs^(n+½) for a smooth rigid wheel), so
-    /// the secant of ln Fz against ln hs converges in a few steps. Every evaluation narrows a
-    /// bracket [lo, hi] with Fz(lo) < W < Fz(hi); a step that leaves the bracket is replaced
-    /// by bisection. The first guess is `warm_start_m` (a previous solution) when given,
-    /// else Bekker's closed form. Converged when |Fz − W| ≤ 1e-9 W.
+    /// Method: bracketed, safeguarded Newton steps in log–log coordinates. Fz grows roughly
+    /// as a power of hs (Bekker's closed form gives W ∝ hs^(n+½) for a smooth rigid wheel),
+    /// so ln Fz is nearly linear in ln hs. The step uses the local exponent
+    /// d ln Fz / d ln hs from the model's rate dFz/dhs where it has one
+    /// ([`forces_and_load_rate`](Self::forces_and_load_rate): smooth rims, lugs above the
+    /// rim, no shear reversal), else the secant through the last two points, else Bekker's
+    /// n + ½. Every evaluation narrows a bracket [lo, hi] with Fz(lo) < W < Fz(hi); a step
+    /// that leaves the bracket is replaced by bisection. The first guess is `warm_start_m` (a
+    /// previous solution) when given, else Bekker's closed form. Converged when
+    /// |Fz − W| ≤ [`LOAD_TOLERANCE`] · W.
     ///
     /// Errors: invalid inputs; [`PhysicsError::Buried`] when even hs = rs does not carry W;
     /// [`PhysicsError::NoConvergence`] after [`MAX_ITERATIONS`] evaluations.
@@ -66,7 +75,7 @@ impl WheelTerrain {
         let p0 = self.sinkage_exponent(slip) + 0.5;
         let mut best: Option<(f64, WheelForces)> = None;
         for it in 1..=MAX_ITERATIONS {
-            let f = self.forces(h, slip, slip_angle_rad);
+            let (f, rate) = self.forces_and_load_rate(h, slip, slip_angle_rad);
             let fz = f.fz_n;
             let resid = (fz - load_n).abs();
             if best.is_none_or(|(r, _)| resid < r) {
@@ -93,15 +102,16 @@ impl WheelTerrain {
                 hi = h;
                 f_hi = fz;
             }
-            // Secant step in log-log space from the last two points, else the power-law
-            // exponent of Bekker's closed form.
-            let slope = match prev {
+            // Newton's step in log-log space where the model gives dFz/dhs, else the secant
+            // from the last two points, else the power-law exponent of Bekker's closed form.
+            let newton = rate.map(|d| d * h / fz).filter(|s| s.is_finite() && *s > 0.05);
+            let secant = match prev {
                 Some((hp, fp)) if fp > 0.0 && fz > 0.0 && hp != h => {
-                    let s = (fz / fp).ln() / (h / hp).ln();
-                    if s.is_finite() && s > 0.05 { s } else { p0 }
+                    Some((fz / fp).ln() / (h / hp).ln()).filter(|s| s.is_finite() && *s > 0.05)
                 }
-                _ => p0,
+                _ => None,
             };
+            let slope = newton.or(secant).unwrap_or(p0);
             prev = Some((h, fz));
             let mut next = if fz > 0.0 {
                 h * (load_n / fz).powf(1.0 / slope)

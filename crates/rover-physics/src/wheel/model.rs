@@ -4,11 +4,11 @@
 use super::geometry::WheelGeometry;
 use super::stress::{
     Angles, bulldozing_coefficients, bulldozing_resistance, entry_angle, equivalent_stress, exit_angle,
-    max_stress_angle, normal_stress_cos,
+    max_stress_angle, normal_stress_cos, pressure,
 };
 use crate::error::{PhysicsError, Range, Result, check, positive};
 use crate::numeric::GaussLegendre;
-use crate::soil::{Soil, janosi_hanamoto};
+use crate::soil::{Soil, janosi_hanamoto, janosi_hanamoto_with_decay};
 
 /// Default Gauss–Legendre nodes per integration segment. With the end-point substitution
 /// described in [`WheelTerrain::forces`], 8 nodes keep Fx, Fz and Ty within 0.1 % of a
@@ -174,6 +174,8 @@ struct Sums {
     fy_bulldozing: f64,
     tx: f64,
     tz: f64,
+    /// d(fz)/dhs, where asked for.
+    dfz: f64,
 }
 
 impl WheelTerrain {
@@ -266,6 +268,24 @@ impl WheelTerrain {
     /// slows Gauss–Legendre; the substitution θ = a + (b − a) u² toward that end (or
     /// 3u² − 2u³ for both ends) makes the integrand smooth.
     pub fn forces(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> WheelForces {
+        self.evaluate::<false>(sinkage_m, slip, slip_angle_rad).0
+    }
+
+    /// [`forces`](Self::forces), with the rate dFz/dhs \[N/m\] of the normal force with the
+    /// sinkage: the derivative of the quadrature sum itself (not of the exact integral), so
+    /// that Newton's method on Fz(hs) = W converges quadratically. The rate is given where
+    /// only θr, θm and θf cut the contact (a smooth rim, or lugs whose rim does not touch,
+    /// without a shear reversal under braking) and the longitudinal shear does not depend
+    /// on the lateral; `None` otherwise (rim contact, shear reversal, resultant shear with a
+    /// slip angle).
+    pub fn forces_and_load_rate(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> (WheelForces, Option<f64>) {
+        self.evaluate::<true>(sinkage_m, slip, slip_angle_rad)
+    }
+
+    /// The body of [`forces`](Self::forces); with `RATE`, also dFz/dhs where
+    /// [`forces_and_load_rate`](Self::forces_and_load_rate) says.
+    #[inline(always)]
+    fn evaluate<const RATE: bool>(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> (WheelForces, Option<f64>) {
         debug_assert!(sinkage_m >= 0.0 && sinkage_m <= self.geom.outer_radius_m() * (1.0 + 1e-12));
         let rs = self.geom.outer_radius_m();
         let b = self.geom.width_m();
@@ -281,7 +301,7 @@ impl WheelTerrain {
             ..WheelForces::default()
         };
         if tip.entry <= 0.0 {
-            return out;
+            return (out, None);
         }
 
         // The rim between the grousers touches the soil once hs exceeds the grouser height.
@@ -328,76 +348,81 @@ impl WheelTerrain {
         bp.sort_by(|a, b| a.0.total_cmp(&b.0));
 
         let tan_beta = slip_angle_rad.tan();
-        let lateral = tan_beta != 0.0;
-        let mut s = Sums::default();
-        let sin_entry = tip.entry.sin();
-        let cos_entry = tip.entry.cos();
+        let node = NodeTerms {
+            entry: tip.entry,
+            sin_entry: tip.entry.sin(),
+            cos_entry: tip.entry.cos(),
+            rs,
+            one_minus_slip: 1.0 - slip,
+            tan_beta,
+            lateral: tan_beta != 0.0,
+            cohesion_pa: self.soil.cohesion_pa(),
+            tan_phi: self.soil.tan_friction(),
+            kx: self.soil.shear_modulus_x_m(),
+            ky: self.soil.shear_modulus_y_m(),
+            shear: self.contact.shear,
+            bulldozing: self.contact.bulldozing,
+            unit_weight: self.unit_weight,
+            d1: self.d1,
+            d2: self.d2,
+        };
         let mu = self.geom.area_ratio();
-        let r = self.geom.radius_m();
-        let (c, tan_phi) = (self.soil.cohesion_pa(), self.soil.tan_friction());
-        let (kx, ky) = (self.soil.shear_modulus_x_m(), self.soil.shear_modulus_y_m());
-        let one_minus_slip = 1.0 - slip;
-        let cos_rim_entry = rim.map_or(1.0, |a| a.entry.cos());
-
-        for w in bp.windows(2) {
-            let (a, sa) = w[0];
-            let (bb, sb) = w[1];
-            let len = bb - a;
-            if len <= 0.0 {
-                continue;
-            }
-            let map = match (sa, sb) {
-                (false, false) => 0,
-                (true, false) => 1,
-                (false, true) => 2,
-                (true, true) => 3,
-            };
-            for &(t, wt) in &self.rule.maps[map] {
-                let th = a + len * t;
-                let wq = wt * len;
-                let (sin_t, cos_t) = th.sin_cos();
-                let sigma_tip = normal_stress_cos(th, cos_t, &tip, cos_entry, rs, k, n);
-                let sigma = match rim {
-                    Some(rim) => equivalent_stress(
-                        mu,
-                        sigma_tip,
-                        normal_stress_cos(th, cos_t, &rim, cos_rim_entry, r, k, n),
-                    ),
-                    None if self.geom.has_grousers() => mu * sigma_tip,
-                    None => sigma_tip,
-                };
-                let tau_max = c + sigma * tan_phi;
-                let jx = rs * ((tip.entry - th) - one_minus_slip * (sin_entry - sin_t));
-                let (tau_x, tau_y) = if lateral {
-                    let jy = rs * one_minus_slip * (tip.entry - th) * tan_beta;
-                    match self.contact.shear {
-                        ShearMode::Independent => (janosi_hanamoto(tau_max, jx, kx), janosi_hanamoto(tau_max, jy, ky)),
-                        ShearMode::Resultant => {
-                            let j = jx.hypot(jy);
-                            if j > 0.0 {
-                                let (ux, uy) = (jx / j, jy / j);
-                                let kk = (kx * ux).hypot(ky * uy);
-                                let tau = janosi_hanamoto(tau_max, j, kk);
-                                (tau * ux, tau * uy)
-                            } else {
-                                (0.0, 0.0)
-                            }
-                        }
+        let mut s = Sums::default();
+        let mut has_rate = false;
+        match rim {
+            // Only θr, θm and θf cut the contact: the tip's stress distribution alone.
+            None if bp.len() == 3 => {
+                let scale = if self.geom.has_grousers() { mu } else { 1.0 };
+                let rates = if RATE {
+                    // θf = acos(1 − hs/rs), θr = −acos(1 − κ hs/rs), θm = (a0 + a1 λ) θf.
+                    let entry = 1.0 / (rs * tip.entry.sin());
+                    let kappa = self.contact.rebound_ratio;
+                    let exit = if kappa > 0.0 {
+                        -kappa / (rs * (-tip.exit).sin())
+                    } else {
+                        0.0
+                    };
+                    AngleRates {
+                        entry,
+                        max: (self.contact.a0 + self.contact.a1 * slip) * entry,
+                        exit,
                     }
                 } else {
-                    (janosi_hanamoto(tau_max, jx, kx), 0.0)
+                    AngleRates::default()
                 };
-                s.fx += wq * (tau_x * cos_t - sigma * sin_t);
-                s.fz += wq * (tau_x * sin_t + sigma * cos_t);
-                s.ty += wq * tau_x;
-                if lateral {
-                    s.fy_shear += wq * tau_y;
-                    s.tx += wq * tau_y * cos_t;
-                    s.tz += wq * tau_y * sin_t;
-                    if self.contact.bulldozing {
-                        let z = rs * (cos_t - cos_entry);
-                        let rb = bulldozing_resistance(z, c, self.unit_weight, self.d1, self.d2);
-                        s.fy_bulldozing += wq * rb * (rs - z * cos_t);
+                self.integrate_tip_only::<RATE>(&mut s, &node, &tip, &rates, scale * k, n);
+                has_rate = RATE && (!node.lateral || self.contact.shear == ShearMode::Independent);
+            }
+            _ => {
+                let r = self.geom.radius_m();
+                let cos_rim_entry = rim.map_or(1.0, |a| a.entry.cos());
+                for w in bp.windows(2) {
+                    let (a, sa) = w[0];
+                    let (bb, sb) = w[1];
+                    let len = bb - a;
+                    if len <= 0.0 {
+                        continue;
+                    }
+                    let map = match (sa, sb) {
+                        (false, false) => 0,
+                        (true, false) => 1,
+                        (false, true) => 2,
+                        (true, true) => 3,
+                    };
+                    for &(t, wt) in &self.rule.maps[map] {
+                        let th = a + len * t;
+                        let (sin_t, cos_t) = th.sin_cos();
+                        let sigma_tip = normal_stress_cos(th, cos_t, &tip, node.cos_entry, rs, k, n);
+                        let sigma = match rim {
+                            Some(rim) => equivalent_stress(
+                                mu,
+                                sigma_tip,
+                                normal_stress_cos(th, cos_t, &rim, cos_rim_entry, r, k, n),
+                            ),
+                            None if self.geom.has_grousers() => mu * sigma_tip,
+                            None => sigma_tip,
+                        };
+                        node.add::<false>(&mut s, wt * len, th, sin_t, cos_t, sigma, NodeRates::default());
                     }
                 }
             }
@@ -407,12 +432,184 @@ impl WheelTerrain {
         out.fx_n = rb * s.fx;
         out.fz_n = rb * s.fz;
         out.ty_nm = rrb * s.ty;
-        if lateral {
+        if node.lateral {
             out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
             out.tx_nm = -rrb * s.tx;
             out.tz_nm = -rrb * s.tz;
         }
-        out
+        let rate = has_rate.then_some(rb * s.dfz);
+        (out, rate)
+    }
+    /// The contact integrals when only θr, θm and θf cut the contact: a smooth rim, or
+    /// lugs whose rim does not touch (σe = μ σt), without a shear reversal.
+    ///
+    /// The rear region's stress is the front's at the equivalent angle
+    /// θe = θf − (θ − θr)(θf − θm)/(θm − θr) (seed eq. 8), an affine map of [θr, θm] onto
+    /// [θm, θf]. Both pieces use the rule that is dense toward their singular end, θr for the
+    /// rear and θf for the front, so rear node i sits at θr + (θm − θr) tᵢ and its θe is front
+    /// node i, θf − (θf − θm) tᵢ: one stress serves both, which halves the powers and
+    /// removes the rear cosines.
+    ///
+    /// With `RATE`, also the derivative of the Fz sum with the sinkage, through the rates
+    /// of the three angles: each node moves with them, and so do the piece lengths.
+    #[inline(always)]
+    fn integrate_tip_only<const RATE: bool>(
+        &self,
+        s: &mut Sums,
+        node: &NodeTerms,
+        tip: &Angles,
+        rates: &AngleRates,
+        modulus: f64,
+        n: f64,
+    ) {
+        let front = tip.entry - tip.max;
+        let rear = tip.max - tip.exit;
+        let d_front = rates.entry - rates.max;
+        let d_rear = rates.max - rates.exit;
+        for &(t, wt) in &self.rule.maps[1] {
+            let th = tip.entry - front * t;
+            let (sin_t, cos_t) = th.sin_cos();
+            let z = node.rs * (cos_t - node.cos_entry);
+            let sigma = pressure(modulus, z, n);
+            // z and σ = k zⁿ at front node i; the rear node shares them.
+            let d_th = rates.entry - d_front * t;
+            let d_sigma = if RATE && z > 0.0 {
+                let dz = node.rs * (node.sin_entry * rates.entry - sin_t * d_th);
+                n * sigma * dz / z
+            } else {
+                0.0
+            };
+            if front > 0.0 {
+                let rate = NodeRates {
+                    weight: wt * d_front,
+                    theta: d_th,
+                    sigma: d_sigma,
+                    entry: rates.entry,
+                };
+                node.add::<RATE>(s, wt * front, th, sin_t, cos_t, sigma, rate);
+            }
+            if rear > 0.0 {
+                let th = tip.exit + rear * t;
+                let (sin_t, cos_t) = th.sin_cos();
+                let rate = NodeRates {
+                    weight: wt * d_rear,
+                    theta: rates.exit + d_rear * t,
+                    sigma: d_sigma,
+                    entry: rates.entry,
+                };
+                node.add::<RATE>(s, wt * rear, th, sin_t, cos_t, sigma, rate);
+            }
+        }
+    }
+}
+
+/// Rates of the contact angles with the sinkage, dθ/dhs \[rad/m\].
+#[derive(Default)]
+struct AngleRates {
+    entry: f64,
+    max: f64,
+    exit: f64,
+}
+
+/// Rates with the sinkage at one node \[per m\]: of its quadrature weight, its angle, its
+/// normal stress (Pa/m) and of the entry angle.
+#[derive(Default, Clone, Copy)]
+struct NodeRates {
+    weight: f64,
+    theta: f64,
+    sigma: f64,
+    entry: f64,
+}
+
+/// What every quadrature node needs besides its angle and normal stress: the shear
+/// kinematics, the soil's strength and the bulldozing coefficients of one evaluation.
+struct NodeTerms {
+    entry: f64,
+    sin_entry: f64,
+    cos_entry: f64,
+    rs: f64,
+    one_minus_slip: f64,
+    tan_beta: f64,
+    lateral: bool,
+    cohesion_pa: f64,
+    tan_phi: f64,
+    kx: f64,
+    ky: f64,
+    shear: ShearMode,
+    bulldozing: bool,
+    unit_weight: f64,
+    d1: f64,
+    d2: f64,
+}
+
+impl NodeTerms {
+    /// Add one node at angle θ (with its sine and cosine), quadrature weight `wq` \[rad\]
+    /// and normal stress σ \[Pa\] to the sums: the shear stresses from the displacements
+    /// (seed eqs. 12–17) and their projections (seed eq. 18).
+    ///
+    /// With `RATE`, also the node's term of dFz/dhs from its `rate`s: the product rule on
+    /// wq (τx sin θ + σ cos θ), with ∂τx = sgn(jx) tan φ ∂σ (1 − e) + τmax e ∂jx / Kx,
+    /// e = e^(−|jx|/Kx).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn add<const RATE: bool>(
+        &self,
+        s: &mut Sums,
+        wq: f64,
+        th: f64,
+        sin_t: f64,
+        cos_t: f64,
+        sigma: f64,
+        rate: NodeRates,
+    ) {
+        let tau_max = self.cohesion_pa + sigma * self.tan_phi;
+        let jx = self.rs * ((self.entry - th) - self.one_minus_slip * (self.sin_entry - sin_t));
+        let ((tau_x, decay), tau_y) = if self.lateral {
+            let jy = self.rs * self.one_minus_slip * (self.entry - th) * self.tan_beta;
+            match self.shear {
+                ShearMode::Independent => (
+                    janosi_hanamoto_with_decay(tau_max, jx, self.kx),
+                    janosi_hanamoto(tau_max, jy, self.ky),
+                ),
+                ShearMode::Resultant => {
+                    // No rate is reported in this mode: the decay is not needed.
+                    let j = jx.hypot(jy);
+                    if j > 0.0 {
+                        let (ux, uy) = (jx / j, jy / j);
+                        let kk = (self.kx * ux).hypot(self.ky * uy);
+                        let tau = janosi_hanamoto(tau_max, j, kk);
+                        ((tau * ux, 0.0), tau * uy)
+                    } else {
+                        ((0.0, 0.0), 0.0)
+                    }
+                }
+            }
+        } else {
+            (janosi_hanamoto_with_decay(tau_max, jx, self.kx), 0.0)
+        };
+        if RATE {
+            let d_jx = self.rs
+                * ((rate.entry - rate.theta)
+                    - self.one_minus_slip * (self.cos_entry * rate.entry - cos_t * rate.theta));
+            let sign = if jx < 0.0 { -1.0 } else { 1.0 };
+            let d_tau_x = sign * self.tan_phi * rate.sigma * (1.0 - decay) + tau_max * decay * d_jx / self.kx;
+            let g = tau_x * sin_t + sigma * cos_t;
+            let d_g = d_tau_x * sin_t + (tau_x * cos_t - sigma * sin_t) * rate.theta + rate.sigma * cos_t;
+            s.dfz += rate.weight * g + wq * d_g;
+        }
+        s.fx += wq * (tau_x * cos_t - sigma * sin_t);
+        s.fz += wq * (tau_x * sin_t + sigma * cos_t);
+        s.ty += wq * tau_x;
+        if self.lateral {
+            s.fy_shear += wq * tau_y;
+            s.tx += wq * tau_y * cos_t;
+            s.tz += wq * tau_y * sin_t;
+            if self.bulldozing {
+                let z = self.rs * (cos_t - self.cos_entry);
+                let rb = bulldozing_resistance(z, self.cohesion_pa, self.unit_weight, self.d1, self.d2);
+                s.fy_bulldozing += wq * rb * (self.rs - z * cos_t);
+            }
+        }
     }
 }
 

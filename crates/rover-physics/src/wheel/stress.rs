@@ -75,8 +75,20 @@ pub fn normal_stress_cos(
     } else {
         (entry - (theta_rad - exit) * (entry - max) / (max - exit)).cos()
     };
-    let z = radius_m * (cos_e - cos_entry);
-    if z <= 0.0 { 0.0 } else { modulus * z.powf(n) }
+    pressure(modulus, radius_m * (cos_e - cos_entry), n)
+}
+
+/// The pressure–sinkage law σ = k z^n \[Pa\] at local sinkage z \[m\]; zero for z ≤ 0.
+///
+/// Computed as k exp(n ln z), which agrees with `powf` to a few ulp for the exponents of
+/// soils (0 < n < 3) and costs less.
+#[inline(always)]
+pub fn pressure(modulus: f64, z_m: f64, n: f64) -> f64 {
+    if z_m <= 0.0 {
+        0.0
+    } else {
+        modulus * (n * z_m.ln()).exp()
+    }
 }
 
 /// Equivalent normal stress of a grouser wheel σe \[Pa\] (seed eq. 9):
