@@ -90,80 +90,98 @@ fn default_quadrature_converges_to_a_512_node_reference_within_0_1_percent() {
 }
 
 /// The quadrature against a brute-force integration of the documented pieces (seed
-/// eqs. 8, 16, 7, 18): 200 000 midpoint panels over [θr, θf] of `stress::normal_stress`
-/// (eq. 8 with the equivalent front angle in the rear region, evaluated directly) and
-/// Janosi–Hanamoto, for a smooth wheel without slip angle. The midpoint rule's error with
-/// the (θf − θ)^n ends is below 1e-8 of Fz at this panel count, so 1e-5 of Fz measures the
-/// 8-node quadrature and its shared rear stresses (the smooth wheel's error against 512
-/// nodes is below 1e-6).
+/// eqs. 7–9, 16, 18): 200 000 midpoint panels over [θr, θf] of `stress::normal_stress`
+/// (eq. 8 with the equivalent front angle in the rear region, evaluated directly), the
+/// grouser equivalent stress and Janosi–Hanamoto, without slip angle, for a smooth wheel and
+/// a lugged wheel with and without rim contact. The midpoint rule's error with the
+/// (θf − θ)^n ends is below 1e-8 of Fz at this panel count. The 8-node sums agree to within
+/// 2.5e-7 of Fz on these cases; the bound of 1e-5 of Fz leaves a margin of 40 and still
+/// catches any error in how the quadrature shares stresses between nodes or splits the
+/// tip and rim distributions (a misplaced rear node is off by 8 %).
 #[test]
-fn forces_match_a_brute_force_integration_of_eq_18() {
+fn forces_match_a_brute_force_integration_of_eqs_8_to_18() {
     use rover_physics::soil::janosi_hanamoto;
-    use rover_physics::wheel::stress::{normal_stress, shear_displacement_x};
+    use rover_physics::wheel::stress::{
+        Angles, entry_angle, equivalent_stress, exit_angle, max_stress_angle, normal_stress, shear_displacement_x,
+    };
+    let cases = [
+        (WheelGeometry::smooth(0.06, 0.10).unwrap(), [0.002, 0.004, 0.01, 0.003]),
+        // Lugs 10 mm high: the rim touches at the last two sinkages.
+        (lugged(0.09, 0.11, 24, 0.01, 0.004), [0.004, 0.008, 0.015, 0.02]),
+    ];
+    let slips = [0.1, 0.5, 0.9, -0.3];
     let mut checked = 0;
     for soil_name in ["kls1", "kls1-bevameter", "dry-sand"] {
-        for rebound in [0.0, 0.3] {
-            let contact = ContactParams {
-                rebound_ratio: rebound,
-                ..ContactParams::default()
-            };
-            let (r, b) = (0.06, 0.10);
-            let m = WheelTerrain::new(
-                WheelGeometry::smooth(r, b).unwrap(),
-                preset(soil_name).unwrap(),
-                contact,
-                9.81,
-            )
-            .unwrap();
-            let soil = m.soil();
-            for (hs, slip) in [(0.002, 0.1), (0.004, 0.5), (0.01, 0.9), (0.003, -0.3)] {
-                let got = m.forces(hs, slip, 0.0);
-                let angles = m.contact_angles(hs, slip);
-                let n = m.sinkage_exponent(slip);
-                let k = soil
-                    .pressure_sinkage()
-                    .modulus(b, n, soil.cohesion_pa(), soil.bulk_density_kg_m3() * 9.81);
-                let panels = 200_000;
-                let d = (angles.entry - angles.exit) / panels as f64;
-                let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
-                for i in 0..panels {
-                    let th = angles.exit + (i as f64 + 0.5) * d;
-                    let sigma = normal_stress(th, &angles, r, k, n);
-                    let tau_max = soil.cohesion_pa() + sigma * soil.tan_friction();
-                    let tau = janosi_hanamoto(
-                        tau_max,
-                        shear_displacement_x(th, angles.entry, r, slip),
-                        soil.shear_modulus_x_m(),
-                    );
-                    fx += d * (tau * th.cos() - sigma * th.sin());
-                    fz += d * (tau * th.sin() + sigma * th.cos());
-                    ty += d * tau;
+        for (g, sinkages) in cases {
+            for rebound in [0.0, 0.3] {
+                let contact = ContactParams {
+                    rebound_ratio: rebound,
+                    ..ContactParams::default()
+                };
+                let m = WheelTerrain::new(g, preset(soil_name).unwrap(), contact, 9.81).unwrap();
+                let soil = m.soil();
+                let (rs, r, b, mu) = (g.outer_radius_m(), g.radius_m(), g.width_m(), g.area_ratio());
+                for (hs, slip) in sinkages.into_iter().zip(slips) {
+                    let got = m.forces(hs, slip, 0.0);
+                    let tip = m.contact_angles(hs, slip);
+                    let hc = hs - g.grousers().height_m;
+                    let rim = (g.has_grousers() && hc > 0.0).then(|| {
+                        let entry = entry_angle(hc, r);
+                        Angles {
+                            entry,
+                            max: max_stress_angle(entry, slip, contact.a0, contact.a1),
+                            exit: exit_angle(hc, r, rebound),
+                        }
+                    });
+                    let n = m.sinkage_exponent(slip);
+                    let k = soil
+                        .pressure_sinkage()
+                        .modulus(b, n, soil.cohesion_pa(), soil.bulk_density_kg_m3() * 9.81);
+                    let panels = 200_000;
+                    let d = (tip.entry - tip.exit) / panels as f64;
+                    let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
+                    for i in 0..panels {
+                        let th = tip.exit + (i as f64 + 0.5) * d;
+                        let sigma_tip = normal_stress(th, &tip, rs, k, n);
+                        let sigma = match (g.has_grousers(), rim) {
+                            (false, _) => sigma_tip,
+                            (true, None) => mu * sigma_tip,
+                            (true, Some(rim)) => equivalent_stress(mu, sigma_tip, normal_stress(th, &rim, r, k, n)),
+                        };
+                        let tau_max = soil.cohesion_pa() + sigma * soil.tan_friction();
+                        let jx = shear_displacement_x(th, tip.entry, rs, slip);
+                        let tau = janosi_hanamoto(tau_max, jx, soil.shear_modulus_x_m());
+                        fx += d * (tau * th.cos() - sigma * th.sin());
+                        fz += d * (tau * th.sin() + sigma * th.cos());
+                        ty += d * tau;
+                    }
+                    let (fx, fz, ty) = (rs * b * fx, rs * b * fz, rs * rs * b * ty);
+                    let scale = fz.abs();
+                    for (what, a, e, s) in [
+                        ("Fx", got.fx_n, fx, scale),
+                        ("Fz", got.fz_n, fz, scale),
+                        ("Ty", got.ty_nm, ty, rs * scale),
+                    ] {
+                        assert!(
+                            (a - e).abs() < 1e-5 * s,
+                            "{soil_name} {g:?} κ {rebound} hs {hs} slip {slip} {what}: {a} vs brute force {e}"
+                        );
+                    }
+                    checked += 1;
                 }
-                let (fx, fz, ty) = (r * b * fx, r * b * fz, r * r * b * ty);
-                let scale = fz.abs();
-                for (what, a, e, s) in [
-                    ("Fx", got.fx_n, fx, scale),
-                    ("Fz", got.fz_n, fz, scale),
-                    ("Ty", got.ty_nm, ty, r * scale),
-                ] {
-                    assert!(
-                        (a - e).abs() < 1e-5 * s,
-                        "{soil_name} κ {rebound} hs {hs} slip {slip} {what}: {a} vs brute force {e}"
-                    );
-                }
-                checked += 1;
             }
         }
     }
-    assert_eq!(checked, 24);
+    assert_eq!(checked, 48);
 }
 
 /// The rate dFz/dhs the load equilibrium's Newton steps use is the derivative of the
 /// normal force the model computes: central differences with a step of 1e-4 hs agree to
 /// 1e-5 relative (their truncation error is below 1e-6 here; at steps near 1e-6 hs
-/// rounding takes over). Smooth wheels and lugged wheels whose rim does not touch,
-/// rebound 0 and 0.3, driving and braking, with and without a slip angle. Where the rim
-/// touches there is no rate (the equilibrium falls back to secant steps).
+/// rounding takes over). Smooth and lugged wheels, with and without rim contact, rebound 0
+/// and 0.3, driving and braking, with and without a slip angle. Under a shear reversal, and
+/// for the resultant shear with a slip angle, there is no rate (the equilibrium falls back
+/// to secant steps).
 #[test]
 fn load_rate_is_the_derivative_of_the_normal_force() {
     let wheels = [
@@ -179,7 +197,7 @@ fn load_rate_is_the_derivative_of_the_normal_force() {
                     ..ContactParams::default()
                 };
                 let m = WheelTerrain::new(g, preset(soil_name).unwrap(), contact, 1.625).unwrap();
-                for hs in [0.0005, 0.002, 0.006] {
+                for hs in [0.0005, 0.002, 0.006, 0.015] {
                     for slip in [-0.5, -0.1, 0.0, 0.3, 0.9] {
                         for beta in [0.0, 0.2] {
                             let (f, rate) = m.forces_and_load_rate(hs, slip, beta);
@@ -199,10 +217,17 @@ fn load_rate_is_the_derivative_of_the_normal_force() {
             }
         }
     }
-    assert!(compared > 150, "only {compared} points had a rate");
-    // The lugged wheel's rim touches below 10 mm: no rate.
-    let m = WheelTerrain::new(wheels[1], kls1(), ContactParams::default(), 1.625).unwrap();
-    assert_eq!(m.forces_and_load_rate(0.015, 0.3, 0.0).1, None);
+    assert!(compared > 500, "only {compared} points had a rate");
+    // θf = 60° under slip −0.5: jx changes sign inside the contact.
+    let m = smooth(0.06, 0.10, kls1(), 1.625);
+    assert_eq!(m.forces_and_load_rate(0.03, -0.5, 0.0).1, None);
+    let resultant = ContactParams {
+        shear: ShearMode::Resultant,
+        ..ContactParams::default()
+    };
+    let m = WheelTerrain::new(wheels[0], kls1(), resultant, 1.625).unwrap();
+    assert!(m.forces_and_load_rate(0.003, 0.3, 0.0).1.is_some());
+    assert_eq!(m.forces_and_load_rate(0.003, 0.3, 0.2).1, None);
 }
 
 #[test]

@@ -6,8 +6,8 @@ use crate::error::{PhysicsError, Result, check, positive};
 /// Relative tolerance on the normal force: |Fz − W| ≤ `LOAD_TOLERANCE` · W.
 ///
 /// 1e-7 sits an order of magnitude below the default quadrature's own error in Fz on a
-/// smooth wheel (under 1e-6 of Fz against a 512-node rule) and 500 times below it on lugged
-/// wheels (5e-5), so the solve adds nothing visible to the model's discretization error.
+/// smooth wheel (under 1e-6 of Fz against a 512-node rule) and 200 times below it on lugged
+/// wheels (2e-5), so the solve adds nothing visible to the model's discretization error.
 /// From a warm start 0.1 % off, one Newton step lands within about 1e-8.
 pub const LOAD_TOLERANCE: f64 = 1e-7;
 /// Maximum number of force evaluations in one solve.
@@ -45,8 +45,8 @@ impl WheelTerrain {
     /// as a power of hs (Bekker's closed form gives W ∝ hs^(n+½) for a smooth rigid wheel),
     /// so ln Fz is nearly linear in ln hs. The step uses the local exponent
     /// d ln Fz / d ln hs from the model's rate dFz/dhs where it has one
-    /// ([`forces_and_load_rate`](Self::forces_and_load_rate): smooth rims, lugs above the
-    /// rim, no shear reversal), else the secant through the last two points, else Bekker's
+    /// ([`forces_and_load_rate`](Self::forces_and_load_rate): everywhere but under a shear
+    /// reversal), else the secant through the last two points, else Bekker's
     /// n + ½. Every evaluation narrows a bracket [lo, hi] with Fz(lo) < W < Fz(hi); a step
     /// that leaves the bracket is replaced by bisection. The first guess is `warm_start_m` (a
     /// previous solution) when given, else Bekker's closed form. Converged when

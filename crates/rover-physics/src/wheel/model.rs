@@ -262,22 +262,24 @@ impl WheelTerrain {
     /// in the wheel frame (x forward, y left, z up) with Fy opposing the slip; the seed's
     /// eq. 18 gives Fy and Tz with τy taken along the slip.
     ///
-    /// Quadrature: the contact is cut at every entry, exit and maximum-stress angle (the
-    /// integrand has kinks there), and each piece is integrated by Gauss–Legendre. At an
-    /// entry or exit angle the stress behaves as (θf − θ)^n, whose unbounded derivative
-    /// slows Gauss–Legendre; the substitution θ = a + (b − a) u² toward that end (or
-    /// 3u² − 2u³ for both ends) makes the integrand smooth.
+    /// Quadrature: the contact is cut where the integrand has kinks, and each piece is
+    /// integrated by Gauss–Legendre. Without a shear reversal the integrands are linear in
+    /// the equivalent stress, so the tip's and the rim's stress distributions are integrated
+    /// apart, each on [θr, θm] and [θm, θf] with the rear stresses taken from the front
+    /// nodes (see `integrate_distribution`); under a reversal the contact is cut at every
+    /// angle of both distributions and at the sign changes of jx. At an entry or exit angle
+    /// the stress behaves as (θf − θ)^n, whose unbounded derivative slows Gauss–Legendre;
+    /// the substitution θ = a + (b − a) u² toward that end (or 3u² − 2u³ for both ends)
+    /// makes the integrand smooth.
     pub fn forces(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> WheelForces {
         self.evaluate::<false>(sinkage_m, slip, slip_angle_rad).0
     }
 
     /// [`forces`](Self::forces), with the rate dFz/dhs \[N/m\] of the normal force with the
     /// sinkage: the derivative of the quadrature sum itself (not of the exact integral), so
-    /// that Newton's method on Fz(hs) = W converges quadratically. The rate is given where
-    /// only θr, θm and θf cut the contact (a smooth rim, or lugs whose rim does not touch,
-    /// without a shear reversal under braking) and the longitudinal shear does not depend
-    /// on the lateral; `None` otherwise (rim contact, shear reversal, resultant shear with a
-    /// slip angle).
+    /// that Newton's method on Fz(hs) = W converges quadratically. `None` under a shear
+    /// reversal (braking where jx changes sign inside the contact) and for the resultant
+    /// shear with a slip angle, where the longitudinal shear depends on the lateral.
     pub fn forces_and_load_rate(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> (WheelForces, Option<f64>) {
         self.evaluate::<true>(sinkage_m, slip, slip_angle_rad)
     }
@@ -321,6 +323,151 @@ impl WheelTerrain {
             None
         };
 
+        // Under braking the shear displacement changes sign inside the contact; the shear
+        // stress turns over there within an angle of about K/rs.
+        let reversals = if slip < 0.0 {
+            shear_sign_changes(tip.entry, tip.exit, slip)
+        } else {
+            [None, None]
+        };
+
+        let mu = self.geom.area_ratio();
+        let tip_share = if self.geom.has_grousers() { mu } else { 1.0 };
+        let tip_part = Distribution::new::<RATE>(tip, rs, tip_share * k, true, self.contact.rebound_ratio);
+        let tan_beta = slip_angle_rad.tan();
+        let node = NodeTerms {
+            entry: tip.entry,
+            sin_entry: tip_part.sin_entry,
+            cos_entry: tip_part.cos_entry,
+            rs,
+            one_minus_slip: 1.0 - slip,
+            tan_beta,
+            lateral: tan_beta != 0.0,
+            cohesion_pa: self.soil.cohesion_pa(),
+            tan_phi: self.soil.tan_friction(),
+            kx: self.soil.shear_modulus_x_m(),
+            ky: self.soil.shear_modulus_y_m(),
+            shear: self.contact.shear,
+            bulldozing: self.contact.bulldozing,
+            unit_weight: self.unit_weight,
+            d1: self.d1,
+            d2: self.d2,
+        };
+        let mut s = Sums::default();
+        let has_rate = if reversals.iter().all(Option::is_none) {
+            // Without a shear reversal the integrands are linear in σe = μ σt + (1 − μ) σc
+            // (τmax = c + σe tan φ, and τ is τmax times a function of the kinematics), so the
+            // tip's distribution (with the cohesion and bulldozing of the whole envelope) and
+            // the rim's are integrated apart, each on its own pieces.
+            self.integrate_distribution::<RATE>(&mut s, &node, &tip_part, &tip_part.rates, n);
+            if let Some(rim) = rim {
+                let rim_part = Distribution::new::<RATE>(
+                    rim,
+                    self.geom.radius_m(),
+                    (1.0 - mu) * k,
+                    false,
+                    self.contact.rebound_ratio,
+                );
+                self.integrate_distribution::<RATE>(&mut s, &node, &rim_part, &tip_part.rates, n);
+            }
+            RATE && (!node.lateral || self.contact.shear == ShearMode::Independent)
+        } else {
+            self.integrate_pieces(&mut s, &node, &tip, rim.as_ref(), reversals, k, n);
+            false
+        };
+        let rb = rs * b;
+        let rrb = rs * rb;
+        out.fx_n = rb * s.fx;
+        out.fz_n = rb * s.fz;
+        out.ty_nm = rrb * s.ty;
+        if node.lateral {
+            out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
+            out.tx_nm = -rrb * s.tx;
+            out.tz_nm = -rrb * s.tz;
+        }
+        // Not finite only where an angle's rate is (a rebound exit angle at hs → 0).
+        let rate = has_rate.then_some(rb * s.dfz).filter(|r| r.is_finite());
+        (out, rate)
+    }
+
+    /// One stress distribution's share of the contact integrals, on its rear piece
+    /// [θr, θm] and front piece [θm, θf].
+    ///
+    /// The rear region's stress is the front's at the equivalent angle
+    /// θe = θf − (θ − θr)(θf − θm)/(θm − θr) (seed eq. 8), an affine map of [θr, θm] onto
+    /// [θm, θf]. Both pieces use the rule that is dense toward their singular end, θr for the
+    /// rear and θf for the front, so rear node i sits at θr + (θm − θr) tᵢ and its θe is front
+    /// node i, θf − (θf − θm) tᵢ: one stress serves both, which halves the powers and
+    /// removes the rear cosines.
+    ///
+    /// With `RATE`, also the derivative of the Fz sum with the sinkage, through the rates
+    /// of the three angles (each node moves with them, and so do the piece lengths) and of
+    /// the tip's entry angle `tip_rates.entry`, on which the shear displacement depends.
+    #[inline(always)]
+    fn integrate_distribution<const RATE: bool>(
+        &self,
+        s: &mut Sums,
+        node: &NodeTerms,
+        d: &Distribution,
+        tip_rates: &AngleRates,
+        n: f64,
+    ) {
+        let (a, rates) = (&d.angles, &d.rates);
+        let front = a.entry - a.max;
+        let rear = a.max - a.exit;
+        let d_front = rates.entry - rates.max;
+        let d_rear = rates.max - rates.exit;
+        for &(t, wt) in &self.rule.maps[1] {
+            let th = a.entry - front * t;
+            let (sin_t, cos_t) = th.sin_cos();
+            let z = d.radius_m * (cos_t - d.cos_entry);
+            let sigma = pressure(d.modulus, z, n);
+            // z and σ = k zⁿ at front node i; the rear node shares them.
+            let d_th = rates.entry - d_front * t;
+            let d_sigma = if RATE && z > 0.0 {
+                let dz = d.radius_m * (d.sin_entry * rates.entry - sin_t * d_th);
+                n * sigma * dz / z
+            } else {
+                0.0
+            };
+            if front > 0.0 {
+                let rate = NodeRates {
+                    weight: wt * d_front,
+                    theta: d_th,
+                    sigma: d_sigma,
+                    tip_entry: tip_rates.entry,
+                };
+                node.add::<RATE>(s, wt * front, th, sin_t, cos_t, sigma, d.envelope, rate);
+            }
+            if rear > 0.0 {
+                let th = a.exit + rear * t;
+                let (sin_t, cos_t) = th.sin_cos();
+                let rate = NodeRates {
+                    weight: wt * d_rear,
+                    theta: rates.exit + d_rear * t,
+                    sigma: d_sigma,
+                    tip_entry: tip_rates.entry,
+                };
+                node.add::<RATE>(s, wt * rear, th, sin_t, cos_t, sigma, d.envelope, rate);
+            }
+        }
+    }
+
+    /// The contact integrals under a shear reversal: the contact is cut at every entry,
+    /// exit and maximum-stress angle and at each sign change of the shear displacement
+    /// (treated as an end point like an entry angle), and the equivalent stress is
+    /// evaluated at every node of every piece.
+    #[allow(clippy::too_many_arguments)]
+    fn integrate_pieces(
+        &self,
+        s: &mut Sums,
+        node: &NodeTerms,
+        tip: &Angles,
+        rim: Option<&Angles>,
+        reversals: [Option<f64>; 2],
+        k: f64,
+        n: f64,
+    ) {
         // Breakpoints, each flagged singular (an entry or exit angle) or not.
         let mut bp = [(0.0f64, false); 8];
         let mut nb = 0;
@@ -336,169 +483,91 @@ impl WheelTerrain {
             add(rim.max, false);
             add(rim.entry, true);
         }
-        // Under braking the shear displacement changes sign inside the contact; the shear
-        // stress turns over there within an angle of about K/rs. Cut the contact at each
-        // sign change and treat it as an end point like an entry angle.
-        if slip < 0.0 {
-            for root in shear_sign_changes(tip.entry, tip.exit, slip).into_iter().flatten() {
-                add(root, true);
-            }
+        for root in reversals.into_iter().flatten() {
+            add(root, true);
         }
         let bp = &mut bp[..nb];
         bp.sort_by(|a, b| a.0.total_cmp(&b.0));
 
-        let tan_beta = slip_angle_rad.tan();
-        let node = NodeTerms {
-            entry: tip.entry,
-            sin_entry: tip.entry.sin(),
-            cos_entry: tip.entry.cos(),
-            rs,
-            one_minus_slip: 1.0 - slip,
-            tan_beta,
-            lateral: tan_beta != 0.0,
-            cohesion_pa: self.soil.cohesion_pa(),
-            tan_phi: self.soil.tan_friction(),
-            kx: self.soil.shear_modulus_x_m(),
-            ky: self.soil.shear_modulus_y_m(),
-            shear: self.contact.shear,
-            bulldozing: self.contact.bulldozing,
-            unit_weight: self.unit_weight,
-            d1: self.d1,
-            d2: self.d2,
-        };
         let mu = self.geom.area_ratio();
-        let mut s = Sums::default();
-        let mut has_rate = false;
-        match rim {
-            // Only θr, θm and θf cut the contact: the tip's stress distribution alone.
-            None if bp.len() == 3 => {
-                let scale = if self.geom.has_grousers() { mu } else { 1.0 };
-                let rates = if RATE {
-                    // θf = acos(1 − hs/rs), θr = −acos(1 − κ hs/rs), θm = (a0 + a1 λ) θf.
-                    let entry = 1.0 / (rs * tip.entry.sin());
-                    let kappa = self.contact.rebound_ratio;
-                    let exit = if kappa > 0.0 {
-                        -kappa / (rs * (-tip.exit).sin())
-                    } else {
-                        0.0
-                    };
-                    AngleRates {
-                        entry,
-                        max: (self.contact.a0 + self.contact.a1 * slip) * entry,
-                        exit,
+        let (rs, r) = (self.geom.outer_radius_m(), self.geom.radius_m());
+        let cos_rim_entry = rim.map_or(1.0, |a| a.entry.cos());
+        for w in bp.windows(2) {
+            let (a, sa) = w[0];
+            let (bb, sb) = w[1];
+            let len = bb - a;
+            if len <= 0.0 {
+                continue;
+            }
+            let map = match (sa, sb) {
+                (false, false) => 0,
+                (true, false) => 1,
+                (false, true) => 2,
+                (true, true) => 3,
+            };
+            for &(t, wt) in &self.rule.maps[map] {
+                let th = a + len * t;
+                let (sin_t, cos_t) = th.sin_cos();
+                let sigma_tip = normal_stress_cos(th, cos_t, tip, node.cos_entry, rs, k, n);
+                let sigma = match rim {
+                    Some(rim) => {
+                        equivalent_stress(mu, sigma_tip, normal_stress_cos(th, cos_t, rim, cos_rim_entry, r, k, n))
                     }
-                } else {
-                    AngleRates::default()
+                    None if self.geom.has_grousers() => mu * sigma_tip,
+                    None => sigma_tip,
                 };
-                self.integrate_tip_only::<RATE>(&mut s, &node, &tip, &rates, scale * k, n);
-                has_rate = RATE && (!node.lateral || self.contact.shear == ShearMode::Independent);
-            }
-            _ => {
-                let r = self.geom.radius_m();
-                let cos_rim_entry = rim.map_or(1.0, |a| a.entry.cos());
-                for w in bp.windows(2) {
-                    let (a, sa) = w[0];
-                    let (bb, sb) = w[1];
-                    let len = bb - a;
-                    if len <= 0.0 {
-                        continue;
-                    }
-                    let map = match (sa, sb) {
-                        (false, false) => 0,
-                        (true, false) => 1,
-                        (false, true) => 2,
-                        (true, true) => 3,
-                    };
-                    for &(t, wt) in &self.rule.maps[map] {
-                        let th = a + len * t;
-                        let (sin_t, cos_t) = th.sin_cos();
-                        let sigma_tip = normal_stress_cos(th, cos_t, &tip, node.cos_entry, rs, k, n);
-                        let sigma = match rim {
-                            Some(rim) => equivalent_stress(
-                                mu,
-                                sigma_tip,
-                                normal_stress_cos(th, cos_t, &rim, cos_rim_entry, r, k, n),
-                            ),
-                            None if self.geom.has_grousers() => mu * sigma_tip,
-                            None => sigma_tip,
-                        };
-                        node.add::<false>(&mut s, wt * len, th, sin_t, cos_t, sigma, NodeRates::default());
-                    }
-                }
+                node.add::<false>(s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
             }
         }
-        let rb = rs * b;
-        let rrb = rs * rb;
-        out.fx_n = rb * s.fx;
-        out.fz_n = rb * s.fz;
-        out.ty_nm = rrb * s.ty;
-        if node.lateral {
-            out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
-            out.tx_nm = -rrb * s.tx;
-            out.tz_nm = -rrb * s.tz;
-        }
-        let rate = has_rate.then_some(rb * s.dfz);
-        (out, rate)
     }
-    /// The contact integrals when only θr, θm and θf cut the contact: a smooth rim, or
-    /// lugs whose rim does not touch (σe = μ σt), without a shear reversal.
-    ///
-    /// The rear region's stress is the front's at the equivalent angle
-    /// θe = θf − (θ − θr)(θf − θm)/(θm − θr) (seed eq. 8), an affine map of [θr, θm] onto
-    /// [θm, θf]. Both pieces use the rule that is dense toward their singular end, θr for the
-    /// rear and θf for the front, so rear node i sits at θr + (θm − θr) tᵢ and its θe is front
-    /// node i, θf − (θf − θm) tᵢ: one stress serves both, which halves the powers and
-    /// removes the rear cosines.
-    ///
-    /// With `RATE`, also the derivative of the Fz sum with the sinkage, through the rates
-    /// of the three angles: each node moves with them, and so do the piece lengths.
+}
+
+/// One stress distribution on the contact: the tip's (or smooth rim's) on the outer radius,
+/// or the rim's between the lugs, with its share of the pressure–sinkage modulus.
+struct Distribution {
+    angles: Angles,
+    rates: AngleRates,
+    radius_m: f64,
+    sin_entry: f64,
+    cos_entry: f64,
+    /// k times the area share: 1 on a smooth rim, μ on the lug tips, 1 − μ on the rim.
+    modulus: f64,
+    /// Whether the cohesion and the side bulldozing act here: they belong to the whole
+    /// contact envelope, which is the tip's.
+    envelope: bool,
+}
+
+impl Distribution {
+    /// The distribution with contact `angles` on a rim of `radius_m`, and with `RATE` the
+    /// rates of its angles with the sinkage: θf = acos(1 − h/r), θr = −acos(1 − κ h/r)
+    /// and θm = (a0 + a1 λ) θf, with h the sinkage of this rim (dh/dhs = 1).
     #[inline(always)]
-    fn integrate_tip_only<const RATE: bool>(
-        &self,
-        s: &mut Sums,
-        node: &NodeTerms,
-        tip: &Angles,
-        rates: &AngleRates,
-        modulus: f64,
-        n: f64,
-    ) {
-        let front = tip.entry - tip.max;
-        let rear = tip.max - tip.exit;
-        let d_front = rates.entry - rates.max;
-        let d_rear = rates.max - rates.exit;
-        for &(t, wt) in &self.rule.maps[1] {
-            let th = tip.entry - front * t;
-            let (sin_t, cos_t) = th.sin_cos();
-            let z = node.rs * (cos_t - node.cos_entry);
-            let sigma = pressure(modulus, z, n);
-            // z and σ = k zⁿ at front node i; the rear node shares them.
-            let d_th = rates.entry - d_front * t;
-            let d_sigma = if RATE && z > 0.0 {
-                let dz = node.rs * (node.sin_entry * rates.entry - sin_t * d_th);
-                n * sigma * dz / z
+    fn new<const RATE: bool>(angles: Angles, radius_m: f64, modulus: f64, envelope: bool, kappa: f64) -> Self {
+        let (sin_entry, cos_entry) = angles.entry.sin_cos();
+        let rates = if RATE {
+            let entry = 1.0 / (radius_m * sin_entry);
+            let exit = if kappa > 0.0 {
+                -kappa / (radius_m * (-angles.exit).sin())
             } else {
                 0.0
             };
-            if front > 0.0 {
-                let rate = NodeRates {
-                    weight: wt * d_front,
-                    theta: d_th,
-                    sigma: d_sigma,
-                    entry: rates.entry,
-                };
-                node.add::<RATE>(s, wt * front, th, sin_t, cos_t, sigma, rate);
+            AngleRates {
+                entry,
+                // θm/θf = a0 + a1 λ.
+                max: angles.max / angles.entry * entry,
+                exit,
             }
-            if rear > 0.0 {
-                let th = tip.exit + rear * t;
-                let (sin_t, cos_t) = th.sin_cos();
-                let rate = NodeRates {
-                    weight: wt * d_rear,
-                    theta: rates.exit + d_rear * t,
-                    sigma: d_sigma,
-                    entry: rates.entry,
-                };
-                node.add::<RATE>(s, wt * rear, th, sin_t, cos_t, sigma, rate);
-            }
+        } else {
+            AngleRates::default()
+        };
+        Distribution {
+            angles,
+            rates,
+            radius_m,
+            sin_entry,
+            cos_entry,
+            modulus,
+            envelope,
         }
     }
 }
@@ -512,13 +581,13 @@ struct AngleRates {
 }
 
 /// Rates with the sinkage at one node \[per m\]: of its quadrature weight, its angle, its
-/// normal stress (Pa/m) and of the entry angle.
+/// normal stress (Pa/m) and of the tip's entry angle.
 #[derive(Default, Clone, Copy)]
 struct NodeRates {
     weight: f64,
     theta: f64,
     sigma: f64,
-    entry: f64,
+    tip_entry: f64,
 }
 
 /// What every quadrature node needs besides its angle and normal stress: the shear
@@ -545,7 +614,8 @@ struct NodeTerms {
 impl NodeTerms {
     /// Add one node at angle θ (with its sine and cosine), quadrature weight `wq` \[rad\]
     /// and normal stress σ \[Pa\] to the sums: the shear stresses from the displacements
-    /// (seed eqs. 12–17) and their projections (seed eq. 18).
+    /// (seed eqs. 12–17) and their projections (seed eq. 18). With `envelope` the node also
+    /// carries the cohesion and the side bulldozing (see [`Distribution`]).
     ///
     /// With `RATE`, also the node's term of dFz/dhs from its `rate`s: the product rule on
     /// wq (τx sin θ + σ cos θ), with ∂τx = sgn(jx) tan φ ∂σ (1 − e) + τmax e ∂jx / Kx,
@@ -560,9 +630,11 @@ impl NodeTerms {
         sin_t: f64,
         cos_t: f64,
         sigma: f64,
+        envelope: bool,
         rate: NodeRates,
     ) {
-        let tau_max = self.cohesion_pa + sigma * self.tan_phi;
+        let cohesion = if envelope { self.cohesion_pa } else { 0.0 };
+        let tau_max = cohesion + sigma * self.tan_phi;
         let jx = self.rs * ((self.entry - th) - self.one_minus_slip * (self.sin_entry - sin_t));
         let ((tau_x, decay), tau_y) = if self.lateral {
             let jy = self.rs * self.one_minus_slip * (self.entry - th) * self.tan_beta;
@@ -589,8 +661,8 @@ impl NodeTerms {
         };
         if RATE {
             let d_jx = self.rs
-                * ((rate.entry - rate.theta)
-                    - self.one_minus_slip * (self.cos_entry * rate.entry - cos_t * rate.theta));
+                * ((rate.tip_entry - rate.theta)
+                    - self.one_minus_slip * (self.cos_entry * rate.tip_entry - cos_t * rate.theta));
             let sign = if jx < 0.0 { -1.0 } else { 1.0 };
             let d_tau_x = sign * self.tan_phi * rate.sigma * (1.0 - decay) + tau_max * decay * d_jx / self.kx;
             let g = tau_x * sin_t + sigma * cos_t;
@@ -604,7 +676,7 @@ impl NodeTerms {
             s.fy_shear += wq * tau_y;
             s.tx += wq * tau_y * cos_t;
             s.tz += wq * tau_y * sin_t;
-            if self.bulldozing {
+            if envelope && self.bulldozing {
                 let z = self.rs * (cos_t - self.cos_entry);
                 let rb = bulldozing_resistance(z, self.cohesion_pa, self.unit_weight, self.d1, self.d2);
                 s.fy_bulldozing += wq * rb * (self.rs - z * cos_t);
