@@ -1,5 +1,9 @@
 //! `rover-mdo`: wheel and mobility–power design for solar-powered planetary rovers.
 
+// The clap doc comments are the `--help` text, where units read as `[m]`; they are not
+// links.
+#![allow(rustdoc::broken_intra_doc_links)]
+
 mod cmd;
 
 use clap::{Parser, Subcommand};

@@ -9,7 +9,7 @@
 //! | peak shear strength | `normal_stress_pa,shear_strength_pa` |
 //! | shear curves | `normal_stress_pa,displacement_m,shear_stress_pa` |
 //!
-//! Every error is an [`IoError::Data`] naming the file, the 1-based line (the header is
+//! Every error is an [`IoError::Data`](crate::IoError::Data) naming the file, the 1-based line (the header is
 //! line 1) and the column by name and number: a missing column, an empty or non-numeric
 //! cell, a negative sinkage, pressure, width, normal stress, strength or displacement.
 

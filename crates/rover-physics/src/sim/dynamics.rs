@@ -44,7 +44,7 @@ pub fn cross_force(v: &Vector6<f64>, f: &Vector6<f64>) -> Vector6<f64> {
 
 /// Spatial inertia about O of a body of mass m with centre of mass at c (relative to O)
 /// and rotational inertia Ic about its centre of mass (world axes):
-/// I = [[Ic + m [c×][c×]ᵀ, m [c×]], [m [c×]ᵀ, m 1]].
+/// `I = [[Ic + m [c×][c×]ᵀ, m [c×]], [m [c×]ᵀ, m 1]]`, with `[c×]` the cross-product matrix of c.
 pub fn spatial_inertia(m: f64, c: &Vector3<f64>, ic: &Matrix3<f64>) -> Matrix6<f64> {
     let cx = skew(c);
     let mut out = Matrix6::zeros();
@@ -353,7 +353,7 @@ impl Tree {
     }
 }
 
-/// Integrate the base orientation: R ← exp([ω] dt) R, ω in world axes.
+/// Integrate the base orientation: `R ← exp([ω×] dt) R`, ω in world axes.
 pub fn integrate_rotation(r: &Rotation3<f64>, omega_world: &Vector3<f64>, dt: f64) -> Rotation3<f64> {
     let rv = omega_world * dt;
     let mut out = Rotation3::new(rv) * r;

@@ -13,7 +13,7 @@ use crate::error::{PhysicsError, Range, Result, check, positive};
 /// given per m², a minimum diameter far below the grid spacing).
 pub const MAX_FEATURES: usize = 2_000_000;
 
-/// Flat ground at height `height_m` [m].
+/// Flat ground at height `height_m` \[m\].
 pub fn flat(grid: GridSpec, height_m: f64) -> Result<HeightMap> {
     check("height_m", height_m, Range::Open(f64::NEG_INFINITY, f64::INFINITY))?;
     HeightMap::from_fn(grid, |_, _| height_m)
@@ -25,7 +25,7 @@ fn slope(field: &str, v: f64) -> Result<f64> {
     Ok(check(field, v, Range::Closed(-max, max))?.tan())
 }
 
-/// The plane `z = x tan θx + y tan θy` [m] through the origin: θx is the slope along x
+/// The plane `z = x tan θx + y tan θy` \[m\] through the origin: θx is the slope along x
 /// (positive: uphill towards +x), θy across it (positive: rising towards +y). Both in
 /// [−80°, 80°], in radians.
 pub fn plane(grid: GridSpec, slope_x_rad: f64, slope_y_rad: f64) -> Result<HeightMap> {
@@ -49,15 +49,15 @@ pub fn side_slope(grid: GridSpec, slope_rad: f64) -> Result<HeightMap> {
 /// One simple (bowl-shaped) crater.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Crater {
-    /// Centre x [m].
+    /// Centre x \[m\].
     pub x_m: f64,
-    /// Centre y [m].
+    /// Centre y \[m\].
     pub y_m: f64,
-    /// Rim-crest diameter D [m].
+    /// Rim-crest diameter D \[m\].
     pub diameter_m: f64,
-    /// Depth d from rim crest to floor [m].
+    /// Depth d from rim crest to floor \[m\].
     pub depth_m: f64,
-    /// Rim height h above the surrounding ground [m].
+    /// Rim height h above the surrounding ground \[m\].
     pub rim_height_m: f64,
 }
 
@@ -65,7 +65,7 @@ pub struct Crater {
 const EJECTA_EXTENT: f64 = 3.0;
 
 impl Crater {
-    /// Height change at distance `r_m` from the centre [m]. With `ρ = r / (D/2)`:
+    /// Height change at distance `r_m` from the centre \[m\]. With `ρ = r / (D/2)`:
     ///
     /// - bowl, `ρ ≤ 1`: `Δz = h − d (1 − ρ²)` — a paraboloid from the floor at `h − d` to the
     ///   rim crest at `h` (fresh simple craters are close to paraboloids; Pike 1977);
@@ -87,7 +87,7 @@ impl Crater {
         }
     }
 
-    /// Radius of influence (end of the ejecta blanket) [m].
+    /// Radius of influence (end of the ejecta blanket) \[m\].
     pub fn extent_m(&self) -> f64 {
         EJECTA_EXTENT * 0.5 * self.diameter_m
     }
@@ -112,9 +112,9 @@ pub struct CraterField {
     pub density_per_m2: f64,
     /// b: cumulative power-law exponent, in (0, 6].
     pub exponent: f64,
-    /// Smallest crater diameter [m].
+    /// Smallest crater diameter \[m\].
     pub min_diameter_m: f64,
-    /// Largest crater diameter [m].
+    /// Largest crater diameter \[m\].
     pub max_diameter_m: f64,
     /// Range of depth/diameter ratios, within (0, 0.5].
     pub depth_ratio: (f64, f64),
@@ -234,19 +234,19 @@ pub fn add_craters(map: &mut HeightMap, craters: &[Crater]) {
 /// One rock, a half-ellipsoid standing on the ground.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Rock {
-    /// Centre x [m].
+    /// Centre x \[m\].
     pub x_m: f64,
-    /// Centre y [m].
+    /// Centre y \[m\].
     pub y_m: f64,
-    /// Diameter D of the footprint [m].
+    /// Diameter D of the footprint \[m\].
     pub diameter_m: f64,
-    /// Height H above the ground [m].
+    /// Height H above the ground \[m\].
     pub height_m: f64,
 }
 
 impl Rock {
     /// Height added at distance `r_m` from the centre: `H √(1 − (2r/D)²)` inside the
-    /// footprint, 0 outside [m].
+    /// footprint, 0 outside \[m\].
     pub fn profile_m(&self, r_m: f64) -> f64 {
         let rho = 2.0 * r_m / self.diameter_m;
         if rho < 1.0 {
@@ -269,9 +269,9 @@ impl Rock {
 pub struct RockField {
     /// k: total fraction of the area covered by rocks, in (0, 0.5].
     pub abundance: f64,
-    /// Smallest rock diameter placed [m].
+    /// Smallest rock diameter placed \[m\].
     pub min_diameter_m: f64,
-    /// Largest rock diameter placed [m].
+    /// Largest rock diameter placed \[m\].
     pub max_diameter_m: f64,
     /// Rock height over diameter, in (0, 1].
     pub height_ratio: f64,

@@ -39,8 +39,8 @@ pub struct GridSpec {
 const MAX_NODES_PER_AXIS: usize = 1 << 24;
 
 impl GridSpec {
-    /// A grid of `nx × ny` nodes (at least 2 × 2) from the south-west node `(x0, y0)` [m]
-    /// with spacings `dx`, `dy` > 0 [m].
+    /// A grid of `nx × ny` nodes (at least 2 × 2) from the south-west node `(x0, y0)` \[m\]
+    /// with spacings `dx`, `dy` > 0 \[m\].
     pub fn new(x0_m: f64, y0_m: f64, dx_m: f64, dy_m: f64, nx: usize, ny: usize) -> Result<Self> {
         check("x0_m", x0_m, Range::Open(f64::NEG_INFINITY, f64::INFINITY))?;
         check("y0_m", y0_m, Range::Open(f64::NEG_INFINITY, f64::INFINITY))?;
@@ -73,8 +73,8 @@ impl GridSpec {
         Ok(spec)
     }
 
-    /// A square-celled grid covering `[x0, x0 + length] × [y0, y0 + width]` [m] with spacing
-    /// at most `spacing` [m] (the node count is rounded up so the extent is exact).
+    /// A square-celled grid covering `[x0, x0 + length] × [y0, y0 + width]` \[m\] with spacing
+    /// at most `spacing` \[m\] (the node count is rounded up so the extent is exact).
     pub fn covering(x0_m: f64, y0_m: f64, length_m: f64, width_m: f64, spacing_m: f64) -> Result<Self> {
         positive("length_m", length_m)?;
         positive("width_m", width_m)?;
@@ -97,19 +97,19 @@ impl GridSpec {
         )
     }
 
-    /// x of the first column [m].
+    /// x of the first column \[m\].
     pub fn x0_m(&self) -> f64 {
         self.x0_m
     }
-    /// y of the first row [m].
+    /// y of the first row \[m\].
     pub fn y0_m(&self) -> f64 {
         self.y0_m
     }
-    /// Column spacing [m].
+    /// Column spacing \[m\].
     pub fn dx_m(&self) -> f64 {
         self.dx_m
     }
-    /// Row spacing [m].
+    /// Row spacing \[m\].
     pub fn dy_m(&self) -> f64 {
         self.dy_m
     }
@@ -121,19 +121,19 @@ impl GridSpec {
     pub fn ny(&self) -> usize {
         self.ny
     }
-    /// x of the last column [m].
+    /// x of the last column \[m\].
     pub fn x_max_m(&self) -> f64 {
         self.x0_m + (self.nx - 1) as f64 * self.dx_m
     }
-    /// y of the last row [m].
+    /// y of the last row \[m\].
     pub fn y_max_m(&self) -> f64 {
         self.y0_m + (self.ny - 1) as f64 * self.dy_m
     }
-    /// x of column `i` [m].
+    /// x of column `i` \[m\].
     pub fn x_m(&self, i: usize) -> f64 {
         self.x0_m + i as f64 * self.dx_m
     }
-    /// y of row `j` [m].
+    /// y of row `j` \[m\].
     pub fn y_m(&self, j: usize) -> f64 {
         self.y0_m + j as f64 * self.dy_m
     }
@@ -171,7 +171,7 @@ impl GridSpec {
 /// Height, gradient and unit normal of the map at a point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
-    /// Height z [m].
+    /// Height z \[m\].
     pub height_m: f64,
     /// ∂z/∂x [-].
     pub dz_dx: f64,
@@ -185,7 +185,7 @@ impl Sample {
         Vector3::new(-self.dz_dx, -self.dz_dy, 1.0) / (1.0 + self.dz_dx.powi(2) + self.dz_dy.powi(2)).sqrt()
     }
 
-    /// Slope angle `atan |∇z|` [rad], in [0, π/2).
+    /// Slope angle `atan |∇z|` \[rad\], in [0, π/2).
     pub fn slope_rad(&self) -> f64 {
         self.dz_dx.hypot(self.dz_dy).atan()
     }
@@ -203,7 +203,7 @@ pub struct HeightMap {
 }
 
 impl HeightMap {
-    /// A map from its grid and `nx · ny` heights [m], row by row from row 0 (south), each
+    /// A map from its grid and `nx · ny` heights \[m\], row by row from row 0 (south), each
     /// row west to east. Every height must be finite.
     pub fn new(grid: GridSpec, heights_m: Vec<f64>) -> Result<Self> {
         let n = grid.nx * grid.ny;
@@ -232,7 +232,7 @@ impl HeightMap {
         })
     }
 
-    /// A map whose node heights are `f(x, y)` [m].
+    /// A map whose node heights are `f(x, y)` \[m\].
     pub fn from_fn(grid: GridSpec, mut f: impl FnMut(f64, f64) -> f64) -> Result<Self> {
         let mut h = Vec::with_capacity(grid.nx * grid.ny);
         for j in 0..grid.ny {
@@ -253,17 +253,17 @@ impl HeightMap {
         &self.grid
     }
 
-    /// Node heights [m], row by row from the south.
+    /// Node heights \[m\], row by row from the south.
     pub fn heights_m(&self) -> &[f64] {
         &self.heights_m
     }
 
-    /// Height of node `(i, j)` (column, row) [m]; `None` off the grid.
+    /// Height of node `(i, j)` (column, row) \[m\]; `None` off the grid.
     pub fn node_m(&self, i: usize, j: usize) -> Option<f64> {
         (i < self.grid.nx && j < self.grid.ny).then(|| self.heights_m[j * self.grid.nx + i])
     }
 
-    /// Lowest and highest node heights [m].
+    /// Lowest and highest node heights \[m\].
     pub fn height_range_m(&self) -> (f64, f64) {
         self.heights_m
             .iter()
@@ -275,7 +275,7 @@ impl HeightMap {
         self.soil
     }
 
-    /// Height, gradient and normal at `(x, y)` [m].
+    /// Height, gradient and normal at `(x, y)` \[m\].
     ///
     /// In cell `(i, j)` with local coordinates `u = (x − xᵢ)/dx`, `v = (y − yⱼ)/dy` and corner
     /// heights `h00, h10, h01, h11`:
@@ -303,7 +303,7 @@ impl HeightMap {
         Ok(Sample { height_m, dz_dx, dz_dy })
     }
 
-    /// Height at `(x, y)` [m]; an error outside the map (see [`HeightMap::sample`]).
+    /// Height at `(x, y)` \[m\]; an error outside the map (see [`HeightMap::sample`]).
     pub fn height_m(&self, x_m: f64, y_m: f64) -> Result<f64> {
         Ok(self.sample(x_m, y_m, Edge::Error)?.height_m)
     }
@@ -319,7 +319,7 @@ impl HeightMap {
         Ok(self.sample(x_m, y_m, Edge::Error)?.normal())
     }
 
-    /// The map with `dz` [m] added to every height (e.g. to refer a DEM's planetary radii to
+    /// The map with `dz` \[m\] added to every height (e.g. to refer a DEM's planetary radii to
     /// a local datum).
     pub fn shifted(mut self, dz_m: f64) -> Result<Self> {
         check("dz_m", dz_m, Range::Open(f64::NEG_INFINITY, f64::INFINITY))?;
