@@ -53,13 +53,26 @@ impl WheelTerrain {
     /// |Fz − W| ≤ [`LOAD_TOLERANCE`] · W.
     ///
     /// Errors: invalid inputs; [`PhysicsError::Buried`] when even hs = rs does not carry W;
-    /// [`PhysicsError::NoConvergence`] after [`MAX_ITERATIONS`] evaluations.
+    /// [`PhysicsError::NoConvergence`] after [`MAX_ITERATIONS`] evaluations or when the steps
+    /// stall first, with the evaluations made and the smallest |Fz − W| reached.
     pub fn equilibrium(
         &self,
         load_n: f64,
         slip: f64,
         slip_angle_rad: f64,
         warm_start_m: Option<f64>,
+    ) -> Result<Equilibrium> {
+        self.solve_load(load_n, slip, slip_angle_rad, warm_start_m, MAX_ITERATIONS)
+    }
+
+    /// [`equilibrium`](Self::equilibrium) with at most `max_iterations` force evaluations.
+    fn solve_load(
+        &self,
+        load_n: f64,
+        slip: f64,
+        slip_angle_rad: f64,
+        warm_start_m: Option<f64>,
+        max_iterations: usize,
     ) -> Result<Equilibrium> {
         positive("load_n", load_n)?;
         check_operating_point(slip, slip_angle_rad)?;
@@ -74,7 +87,9 @@ impl WheelTerrain {
         let mut prev: Option<(f64, f64)> = None;
         let p0 = self.sinkage_exponent(slip) + 0.5;
         let mut best: Option<(f64, WheelForces)> = None;
-        for it in 1..=MAX_ITERATIONS {
+        let mut iterations = 0;
+        for it in 1..=max_iterations {
+            iterations = it;
             let (f, rate) = self.forces_and_load_rate(h, slip, slip_angle_rad);
             let fz = f.fz_n;
             let resid = (fz - load_n).abs();
@@ -146,7 +161,7 @@ impl WheelTerrain {
         let residual = best.map_or(f64::NAN, |(r, _)| r);
         Err(PhysicsError::NoConvergence {
             what: "load equilibrium".into(),
-            iterations: MAX_ITERATIONS,
+            iterations,
             residual,
         })
     }
@@ -174,5 +189,47 @@ impl WheelTerrain {
         } else {
             0.5 * g.outer_radius_m()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::PhysicsError;
+    use crate::soil::preset;
+    use crate::wheel::{ContactParams, WheelGeometry, WheelTerrain};
+
+    #[test]
+    fn an_unconverged_solve_reports_its_evaluations_and_best_residual() {
+        let m = WheelTerrain::new(
+            WheelGeometry::smooth(0.06, 0.10).unwrap(),
+            preset("kls1").unwrap(),
+            ContactParams::default(),
+            9.81,
+        )
+        .unwrap();
+        // A cold start from twice the equilibrium sinkage: two evaluations are too few.
+        let h = m.equilibrium(48.0, 0.5, 0.0, None).unwrap().forces.sinkage_m;
+        let far = m.forces(2.0 * h, 0.5, 0.0).fz_n;
+        let near = m.solve_load(48.0, 0.5, 0.0, Some(2.0 * h), 2);
+        match near {
+            Err(PhysicsError::NoConvergence {
+                what,
+                iterations,
+                residual,
+            }) => {
+                assert_eq!(what, "load equilibrium");
+                assert_eq!(iterations, 2);
+                // The better of the two points, closer than the start.
+                assert!(residual > 0.0 && residual < (far - 48.0).abs(), "{residual}");
+            }
+            other => panic!("expected NoConvergence, got {other:?}"),
+        }
+        let e = m.solve_load(48.0, 0.5, 0.0, Some(2.0 * h), 2).unwrap_err().to_string();
+        assert!(
+            e.starts_with("load equilibrium did not converge in 2 iterations (residual "),
+            "{e}"
+        );
+        // With the full budget the same start converges.
+        assert!(m.equilibrium(48.0, 0.5, 0.0, Some(2.0 * h)).is_ok());
     }
 }
