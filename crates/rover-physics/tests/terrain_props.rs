@@ -46,11 +46,13 @@ proptest! {
         let fx = (m.height_m(x + hx, y).unwrap() - m.height_m(x - hx, y).unwrap()) / (2.0 * hx);
         let fy = (m.height_m(x, y + hy).unwrap() - m.height_m(x, y - hy).unwrap()) / (2.0 * hy);
         // Rounding: each height is off by a few ulp of the heights (up to 10 m) plus the
-        // slope times the rounding of the coordinate (up to ~140 m from the origin); the
-        // difference of two divides by 2h ≥ 1e-5 m. 16 ulp of margin.
-        let tol = |slope: f64, coord: f64, h: f64| 16.0 * f64::EPSILON * (10.0 + slope.abs() * coord.abs()) / h;
-        prop_assert!((s.dz_dx - fx).abs() < tol(s.dz_dx, x, hx), "dz/dx {} vs FD {fx}", s.dz_dx);
-        prop_assert!((s.dz_dy - fy).abs() < tol(s.dz_dy, y, hy), "dz/dy {} vs FD {fy}", s.dz_dy);
+        // slope times the rounding of the coordinate and of its offset from the grid origin
+        // (up to ~140 m); the difference of two divides by 2h ≥ 1e-5 m. 16 ulp of margin.
+        let tol = |slope: f64, coord: f64, origin: f64, h: f64| {
+            16.0 * f64::EPSILON * (10.0 + slope.abs() * (coord.abs() + origin.abs())) / h
+        };
+        prop_assert!((s.dz_dx - fx).abs() < tol(s.dz_dx, x, g.x0_m(), hx), "dz/dx {} vs FD {fx}", s.dz_dx);
+        prop_assert!((s.dz_dy - fy).abs() < tol(s.dz_dy, y, g.y0_m(), hy), "dz/dy {} vs FD {fy}", s.dz_dy);
         let n = s.normal();
         prop_assert!((n.norm() - 1.0).abs() < 1e-12);
         prop_assert!((n.x + s.dz_dx * n.z).abs() < 1e-12 && (n.y + s.dz_dy * n.z).abs() < 1e-12);
