@@ -1,24 +1,12 @@
 //! `rover-mdo wheel calibrate` on the seed's testbed points (data/seed_testbed.csv).
 
-use std::process::{Command, Output};
+mod common;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
-        .output()
-        .expect("run rover-mdo")
-}
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("rover-cli-cal-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use common::{run_at_root as run, scratch_dir};
 
 #[test]
 fn calibration_on_the_seed_testbed_lowers_every_error_and_loads_back() {
-    let dir = tmp("ok");
+    let dir = scratch_dir("ok");
     let out = dir.join("cal.toml");
     let o = run(&[
         "wheel",
@@ -71,7 +59,7 @@ fn calibration_on_the_seed_testbed_lowers_every_error_and_loads_back() {
 
 #[test]
 fn more_parameters_than_measurements_are_refused() {
-    let dir = tmp("few");
+    let dir = scratch_dir("few");
     let data = dir.join("one.csv");
     std::fs::write(
         &data,
@@ -98,7 +86,7 @@ fn more_parameters_than_measurements_are_refused() {
 
 #[test]
 fn bad_test_data_names_file_line_and_column() {
-    let dir = tmp("bad");
+    let dir = scratch_dir("bad");
     let data = dir.join("bad.csv");
     std::fs::write(
         &data,

@@ -1,25 +1,10 @@
 //! `rover-mdo study`, `optimize` and `sensitivity` as a user runs them.
 
+mod common;
+
+use common::{run, scratch_dir, stderr, stdout};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-        .args(args)
-        .output()
-        .expect("run rover-mdo")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rover-mdo-cli-study-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 /// Every output file except the timings: summary.json without `timings_s`, the CSVs, and
 /// population.csv without its `wall_s` line.
@@ -52,9 +37,9 @@ fn outputs(dir: &Path) -> Vec<(String, String)> {
 
 #[test]
 fn quick_study_writes_the_report_and_a_summary_with_chosen_and_initial() {
-    let d = tmp("quick");
+    let d = scratch_dir("quick");
     let o = run(&["study", "--quick", "--quiet", "--out", d.to_str().unwrap()]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap();
     for who in ["chosen", "initial"] {
         for key in ["radius_m", "width_m", "tractive_coefficient", "power_margin_w"] {
@@ -82,7 +67,7 @@ fn quick_study_writes_the_report_and_a_summary_with_chosen_and_initial() {
         !html.contains("src=\"http") && !html.contains("href=\"http"),
         "no external assets"
     );
-    let out = text(&o.stdout);
+    let out = stdout(&o);
     assert!(
         out.contains("chosen") && out.contains("initial") && out.contains("optimization"),
         "{out}"
@@ -91,7 +76,7 @@ fn quick_study_writes_the_report_and_a_summary_with_chosen_and_initial() {
 
 #[test]
 fn one_and_two_threads_give_identical_outputs() {
-    let (a, b) = (tmp("t1"), tmp("t2"));
+    let (a, b) = (scratch_dir("t1"), scratch_dir("t2"));
     for (d, n) in [(&a, "1"), (&b, "2")] {
         let o = run(&[
             "study",
@@ -102,7 +87,7 @@ fn one_and_two_threads_give_identical_outputs() {
             "--out",
             d.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert!(o.status.success(), "{}", stderr(&o));
     }
     let (oa, ob) = (outputs(&a), outputs(&b));
     assert!(oa.len() >= 8, "{oa:?}");
@@ -125,18 +110,18 @@ fn study_file(dir: &Path, extra: &str) -> PathBuf {
 #[test]
 fn an_interrupted_optimization_resumes_to_the_same_result() {
     // Uninterrupted: 6 generations.
-    let full = tmp("full");
+    let full = scratch_dir("full");
     let f = study_file(&full, "[optimization]\npop_size = 12\nn_gen = 6\n");
     let o = run(&["optimize", f.to_str().unwrap(), "--quiet"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     // Interrupted after generation 3 (the checkpoint of generation 3 is what a kill leaves),
     // then resumed to 6 with the same study.
-    let part = tmp("part");
+    let part = scratch_dir("part");
     let f3 = study_file(&part, "[optimization]\npop_size = 12\nn_gen = 3\n");
     assert!(run(&["optimize", f3.to_str().unwrap(), "--quiet"]).status.success());
     let f6 = study_file(&part, "[optimization]\npop_size = 12\nn_gen = 6\n");
     let o = run(&["optimize", f6.to_str().unwrap(), "--quiet", "--resume"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let (a, b) = (outputs(&full.join("out")), outputs(&part.join("out")));
     let pick = |v: &[(String, String)], n: &str| v.iter().find(|x| x.0 == n).unwrap().1.clone();
     assert_eq!(pick(&a, "population.csv"), pick(&b, "population.csv"));
@@ -145,15 +130,15 @@ fn an_interrupted_optimization_resumes_to_the_same_result() {
 
 #[test]
 fn bounds_with_no_feasible_design_get_an_explicit_report() {
-    let d = tmp("infeasible");
+    let d = scratch_dir("infeasible");
     // b/(2r) ≥ 0.15/0.04 = 3.75 everywhere, far above the 0.75 limit.
     let f = study_file(
         &d,
         "[design]\nradius_m = [0.01, 0.02]\nwidth_m = [0.15, 0.2]\n[optimization]\npop_size = 8\nn_gen = 2\n",
     );
     let o = run(&["optimize", f.to_str().unwrap(), "--quiet"]);
-    assert!(o.status.success(), "{}", text(&o.stderr));
-    let out = text(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let out = stdout(&o);
     assert!(
         out.contains("no feasible design") && out.contains("b/(2r) ≤ 0.75"),
         "{out}"
@@ -166,19 +151,19 @@ fn bounds_with_no_feasible_design_get_an_explicit_report() {
 
 #[test]
 fn a_bad_study_file_is_one_line_naming_key_and_line() {
-    let d = tmp("bad");
+    let d = scratch_dir("bad");
     let f = d.join("s.toml");
     std::fs::write(&f, "[platform]\nmass_kg = -3.0\n").unwrap();
     let o = run(&["study", f.to_str().unwrap(), "--quiet"]);
     assert!(!o.status.success());
-    let e = text(&o.stderr);
+    let e = stderr(&o);
     assert!(
         e.contains("platform.mass_kg") && e.contains("line 2") && e.contains("-3"),
         "{e}"
     );
     assert_eq!(e.trim().lines().count(), 1, "{e}");
     std::fs::write(&f, "[platform]\nmass = 3.0\n").unwrap();
-    let e = text(&run(&["study", f.to_str().unwrap(), "--quiet"]).stderr);
+    let e = stderr(&run(&["study", f.to_str().unwrap(), "--quiet"]));
     assert!(e.contains("mass") && e.contains("line 2"), "{e}");
 }
 
@@ -186,7 +171,7 @@ fn a_bad_study_file_is_one_line_naming_key_and_line() {
 fn print_default_is_the_commented_embedded_study() {
     let o = run(&["study", "--print-default"]);
     assert!(o.status.success());
-    let t = text(&o.stdout);
+    let t = stdout(&o);
     assert!(
         t.contains("[optimization]") && t.contains("pop_size = 50") && t.contains("# "),
         "{t}"
@@ -197,13 +182,13 @@ fn print_default_is_the_commented_embedded_study() {
 fn dynamic_fidelity_optimizes_through_the_simulator_and_agrees_with_quasi_static() {
     let mut tc = Vec::new();
     for fidelity in ["quasi-static", "dynamic"] {
-        let d = tmp(&format!("fidelity-{fidelity}"));
+        let d = scratch_dir(&format!("fidelity-{fidelity}"));
         let f = study_file(
             &d,
             &format!("[optimization]\nfidelity = \"{fidelity}\"\npop_size = 8\nn_gen = 2\ndynamic_duration_s = 10.0\n"),
         );
         let o = run(&["optimize", f.to_str().unwrap(), "--quiet"]);
-        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert!(o.status.success(), "{}", stderr(&o));
         let s: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
         assert_eq!(s["optimization_fidelity"], fidelity);

@@ -1,21 +1,8 @@
 //! The `wheel`, `soil` and `testbed` commands as a user runs them.
 
-use std::process::{Command, Output};
+mod common;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-        .args(args)
-        .output()
-        .expect("run rover-mdo")
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::{run, stderr, stdout};
 
 const BASE: [&str; 9] = [
     "wheel", "--soil", "kls1", "--radius", "0.06", "--width", "0.10", "--load", "48",

@@ -1,16 +1,11 @@
 //! `rover-mdo moo`: a run writes a result file that `score` reads; a resumed run writes the
 //! same population as an uninterrupted one; bad flags give one-line errors.
 
+mod common;
+
+use common::{run, scratch_file};
+
 use std::path::PathBuf;
-use std::process::Command;
-
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-}
-
-fn tmp(name: &str) -> PathBuf {
-    std::env::temp_dir().join(format!("rover-moo-cli-{}-{name}", std::process::id()))
-}
 
 fn population(path: &PathBuf) -> String {
     std::fs::read_to_string(path)
@@ -23,12 +18,12 @@ fn population(path: &PathBuf) -> String {
 
 #[test]
 fn run_score_and_resume() {
-    let full = tmp("full.csv");
-    let part = tmp("part.csv");
-    let resumed = tmp("resumed.csv");
-    let cp = tmp("cp.json");
+    let full = scratch_file("full.csv");
+    let part = scratch_file("part.csv");
+    let resumed = scratch_file("resumed.csv");
+    let cp = scratch_file("cp.json");
     let ok = |args: &[&str]| {
-        let out = bin().args(args).output().unwrap();
+        let out = run(args);
         assert!(
             out.status.success(),
             "{args:?}: {}",
@@ -116,7 +111,7 @@ fn bad_flags_are_one_line_errors() {
         ),
         (vec!["moo", "run", "nope", "--out", "x.csv"], "unknown"),
     ] {
-        let out = bin().args(&args).output().unwrap();
+        let out = run(&args);
         assert!(!out.status.success());
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(

@@ -1,18 +1,8 @@
 //! End-to-end checks of `rover-mdo power`: outputs and one-line errors.
 
-use std::process::Command;
+mod common;
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-        .args(args)
-        .output()
-        .expect("run rover-mdo");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::run_text as run;
 
 const SITE: [&str; 6] = ["power", "--lat", "44.12", "--lon", "-19.51", "--start"];
 

@@ -1,30 +1,15 @@
 //! End-to-end checks of `rover-mdo sim` / `simulate`: files written, columns, summary,
 //! scenario files, errors.
 
+mod common;
+
+use common::{run_text as run, scratch_dir};
+
 use std::path::PathBuf;
-use std::process::Command;
-
-fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-        .args(args)
-        .output()
-        .expect("run rover-mdo");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rover-mdo-sim-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
 
 #[test]
 fn writes_the_time_series_summary_and_plots() {
-    let d = tmp("files");
+    let d = scratch_dir("files");
     let (csv, json, plot) = (d.join("run.csv"), d.join("s.json"), d.join("traj.svg"));
     let (ok, out, err) = run(&[
         "sim",
@@ -77,7 +62,7 @@ fn writes_the_time_series_summary_and_plots() {
 
 #[test]
 fn a_rover_file_and_a_generated_crater_field() {
-    let d = tmp("rover");
+    let d = scratch_dir("rover");
     let rover = d.join("r.toml");
     std::fs::write(
         &rover,
@@ -116,7 +101,7 @@ fn a_rover_file_and_a_generated_crater_field() {
 
 #[test]
 fn bad_input_is_a_one_line_error() {
-    let d = tmp("errors");
+    let d = scratch_dir("errors");
     let csv = d.join("run.csv");
     let csv = csv.to_str().unwrap();
     let (ok, _, err) = run(&["sim", "--scenario", "uphill", "--csv", csv]);
@@ -142,7 +127,7 @@ fn bad_input_is_a_one_line_error() {
 /// eastward. The rover crosses it along the middle row.
 #[test]
 fn drives_across_an_esri_ascii_dem() {
-    let d = tmp("dem");
+    let d = scratch_dir("dem");
     let dem = d.join("rise.asc");
     let (nc, nr, cs) = (401, 61, 0.1);
     let mut text = format!("ncols {nc}\nnrows {nr}\nxllcorner 0\nyllcorner 0\ncellsize {cs}\n");
@@ -186,7 +171,7 @@ fn write_scenario(d: &std::path::Path, body: &str) -> PathBuf {
 
 #[test]
 fn a_scenario_file_runs_and_writes_the_three_outputs() {
-    let d = tmp("scenario");
+    let d = scratch_dir("scenario");
     let sc = write_scenario(
         &d,
         "preset = \"side-2.2\"\nrover_file = \"r.toml\"\nsoil = \"kls1\"\nduration_s = 20.0\n\
@@ -232,7 +217,7 @@ fn a_scenario_file_runs_and_writes_the_three_outputs() {
 
 #[test]
 fn scenario_file_errors_name_the_key_and_line() {
-    let d = tmp("scenario-errors");
+    let d = scratch_dir("scenario-errors");
     let out = d.join("out");
     let out = out.to_str().unwrap();
     let sc = write_scenario(&d, "preset = \"flat\"\nduration_s = 10.0\ntime_step = 0.1\n");
@@ -252,7 +237,7 @@ fn scenario_file_errors_name_the_key_and_line() {
 
 #[test]
 fn preset_is_an_alias_of_scenario_with_a_replacement_wheel() {
-    let d = tmp("preset");
+    let d = scratch_dir("preset");
     let json = d.join("s.json");
     let (ok, _, err) = run(&[
         "sim",
@@ -276,7 +261,7 @@ fn preset_is_an_alias_of_scenario_with_a_replacement_wheel() {
 /// `--out` used to name the CSV file; a `.csv` directory is refused with the new flag named.
 #[test]
 fn out_with_a_csv_name_points_to_csv() {
-    let d = tmp("legacy-out");
+    let d = scratch_dir("legacy-out");
     let csv = d.join("run.csv");
     let (ok, _, err) = run(&["sim", "--duration-s", "5", "--out", csv.to_str().unwrap()]);
     assert!(!ok && err.contains("--csv"), "{err}");

@@ -2,8 +2,11 @@
 //! back, the report says what was fitted, and bad input fails with one line naming the file,
 //! the line and the column.
 
+mod common;
+
+use common::{run, scratch_file};
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 fn data(name: &str) -> String {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -13,30 +16,10 @@ fn data(name: &str) -> String {
         .to_string()
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rover-mdo-soil-fit-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> (String, String) {
-    (
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
 #[test]
 fn all_three_files_give_a_soil_file_that_loads_back() {
-    let out = tmp("kls1-fitted.toml");
-    let plot = tmp("kls1-fit.svg");
+    let out = scratch_file("kls1-fitted.toml");
+    let plot = scratch_file("kls1-fit.svg");
     let o = run(&[
         "soil",
         "fit",
@@ -57,7 +40,7 @@ fn all_three_files_give_a_soil_file_that_loads_back() {
         "--format",
         "json",
     ]);
-    let (stdout, stderr) = text(&o);
+    let (stdout, stderr) = (common::stdout(&o), common::stderr(&o));
     assert!(o.status.success(), "{stderr}");
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     let params = v["parameters"].as_array().unwrap();
@@ -80,7 +63,7 @@ fn all_three_files_give_a_soil_file_that_loads_back() {
 
 #[test]
 fn unfitted_parameters_come_from_the_base_soil() {
-    let out = tmp("lumped.toml");
+    let out = scratch_file("lumped.toml");
     let o = run(&[
         "soil",
         "fit",
@@ -91,7 +74,7 @@ fn unfitted_parameters_come_from_the_base_soil() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    let (stdout, stderr) = text(&o);
+    let (stdout, stderr) = (common::stdout(&o), common::stderr(&o));
     assert!(o.status.success(), "{stderr}");
     assert!(
         stdout.contains("fitted to kls1_plate.csv") && stdout.contains("base soil kls1"),
@@ -106,7 +89,7 @@ fn unfitted_parameters_come_from_the_base_soil() {
 
 #[test]
 fn bad_data_fails_on_one_line_naming_file_line_and_column() {
-    let bad = tmp("bad.csv");
+    let bad = scratch_file("bad.csv");
     std::fs::write(
         &bad,
         "plate_width_m,sinkage_m,pressure_pa\n0.1,0.01,1000\n0.1,0.02,-20\n",
@@ -120,9 +103,9 @@ fn bad_data_fails_on_one_line_naming_file_line_and_column() {
         "--name",
         "x",
         "--out",
-        tmp("x.toml").to_str().unwrap(),
+        scratch_file("x.toml").to_str().unwrap(),
     ]);
-    let (_, stderr) = text(&o);
+    let stderr = common::stderr(&o);
     assert!(!o.status.success());
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(
@@ -131,7 +114,7 @@ fn bad_data_fails_on_one_line_naming_file_line_and_column() {
             && stderr.contains("negative"),
         "{stderr}"
     );
-    assert!(!tmp("x.toml").exists());
+    assert!(!scratch_file("x.toml").exists());
 }
 
 #[test]
@@ -146,9 +129,9 @@ fn bekker_on_a_single_plate_is_refused() {
         "--name",
         "x",
         "--out",
-        tmp("y.toml").to_str().unwrap(),
+        scratch_file("y.toml").to_str().unwrap(),
     ]);
-    let (_, stderr) = text(&o);
+    let stderr = common::stderr(&o);
     assert!(!o.status.success());
     assert!(
         stderr.contains("kls1_plate.csv") && stderr.contains("two or more plate widths"),
@@ -159,7 +142,7 @@ fn bekker_on_a_single_plate_is_refused() {
 #[test]
 fn fewer_points_than_parameters_are_refused_naming_the_file() {
     // Two points for the lumped law's two parameters leave no degree of freedom.
-    let few = tmp("two-points.csv");
+    let few = scratch_file("two-points.csv");
     std::fs::write(
         &few,
         "plate_width_m,sinkage_m,pressure_pa\n0.1,0.01,1000\n0.1,0.02,1500\n",
@@ -173,9 +156,9 @@ fn fewer_points_than_parameters_are_refused_naming_the_file() {
         "--name",
         "x",
         "--out",
-        tmp("z.toml").to_str().unwrap(),
+        scratch_file("z.toml").to_str().unwrap(),
     ]);
-    let (_, stderr) = text(&o);
+    let stderr = common::stderr(&o);
     assert!(!o.status.success());
     assert_eq!(stderr.trim().lines().count(), 1, "{stderr}");
     assert!(
@@ -183,5 +166,5 @@ fn fewer_points_than_parameters_are_refused_naming_the_file() {
         "{stderr}"
     );
     assert!(!stderr.contains("panicked"), "{stderr}");
-    assert!(!tmp("z.toml").exists());
+    assert!(!scratch_file("z.toml").exists());
 }
