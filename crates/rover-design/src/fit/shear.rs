@@ -83,6 +83,41 @@ fn non_negative(what: &str, i: usize, field: &str, value: f64) -> Result<()> {
     }
 }
 
+/// Sum of squared residuals of the line τ = c + t σ through the points (σ, τ).
+fn line_ssr(normal_stress_pa: &[f64], strength_pa: &[f64], c: f64, t: f64) -> f64 {
+    normal_stress_pa
+        .iter()
+        .zip(strength_pa)
+        .map(|(s, v)| (v - c - t * s).powi(2))
+        .sum()
+}
+
+/// The friction angle φ = atan t of a fitted slope t = tan φ, or an error naming the slope
+/// and `reason` when it is not positive and finite.
+fn friction_angle(what: &str, tan_friction: f64, reason: &str) -> Result<f64> {
+    if tan_friction > 0.0 && tan_friction.is_finite() {
+        Ok(tan_friction.atan())
+    } else {
+        Err(DesignError::BadValue {
+            what: what.into(),
+            field: "tan_friction".into(),
+            value: tan_friction,
+            reason: reason.into(),
+        })
+    }
+}
+
+/// The fitted friction angle from its slope t = tan φ and the slope's standard error:
+/// dφ/dt = 1/(1 + t²).
+fn friction_param(tan_friction: f64, std_error_tan: f64) -> FittedParam {
+    FittedParam {
+        name: "friction_angle_rad".into(),
+        unit: "rad".into(),
+        value: tan_friction.atan(),
+        std_error: std_error_tan / (1.0 + tan_friction * tan_friction),
+    }
+}
+
 /// Fit the Mohr–Coulomb envelope τmax = c + σ tan φ (seed eq. 6) by linear least squares of
 /// the peak shear strength on the normal stress.
 ///
@@ -117,26 +152,13 @@ pub fn fit_mohr_coulomb(points: &[ShearPeakPoint]) -> Result<MohrCoulombFit> {
     let sxy: f64 = x.iter().zip(&y).map(|(a, b)| (a - mx) * (b - my)).sum();
     let slope = sxy / sxx;
     let intercept = my - slope * mx;
-    let ssr_of = |c: f64, t: f64| -> f64 { x.iter().zip(&y).map(|(s, v)| (v - c - t * s).powi(2)).sum() };
-    let phi_of = |t: f64| -> Result<f64> {
-        if t > 0.0 && t.is_finite() {
-            Ok(t.atan())
-        } else {
-            Err(DesignError::BadValue {
-                what: what.into(),
-                field: "tan_friction".into(),
-                value: t,
-                reason:
-                    "the shear strength does not rise with normal stress, so there is no friction angle in (0, 90°)"
-                        .into(),
-            })
-        }
-    };
-    let phi_param = |t: f64, se_t: f64| FittedParam {
-        name: "friction_angle_rad".into(),
-        unit: "rad".into(),
-        value: t.atan(),
-        std_error: se_t / (1.0 + t * t),
+    let ssr_of = |c: f64, t: f64| line_ssr(&x, &y, c, t);
+    let phi_of = |t: f64| {
+        friction_angle(
+            what,
+            t,
+            "the shear strength does not rise with normal stress, so there is no friction angle in (0, 90°)",
+        )
     };
     if intercept >= 0.0 {
         let ssr = ssr_of(intercept, slope);
@@ -154,7 +176,7 @@ pub fn fit_mohr_coulomb(points: &[ShearPeakPoint]) -> Result<MohrCoulombFit> {
                 value: intercept,
                 std_error: se_c,
             },
-            phi_param(slope, se_t),
+            friction_param(slope, se_t),
         ];
         let report = FitReport::new(
             what,
@@ -176,7 +198,7 @@ pub fn fit_mohr_coulomb(points: &[ShearPeakPoint]) -> Result<MohrCoulombFit> {
         let ssr = ssr_of(0.0, t);
         let se_t = (ssr / (n - 1.0) / sxx0).sqrt();
         let phi = phi_of(t)?;
-        let mut report = FitReport::new(what, vec![phi_param(t, se_t)], &y, ssr, 0, DMatrix::identity(1, 1));
+        let mut report = FitReport::new(what, vec![friction_param(t, se_t)], &y, ssr, 0, DMatrix::identity(1, 1));
         report.notes.push(format!(
             "the free line gave cohesion_pa = {intercept:.4} < 0; cohesion fixed at 0 and the line refitted through the origin"
         ));
@@ -323,26 +345,9 @@ impl JanosiFit {
                 x[0]
             ),
         })?;
-        let phi_of = |t: f64| -> Result<f64> {
-            if t > 0.0 && t.is_finite() {
-                Ok(t.atan())
-            } else {
-                Err(DesignError::BadValue {
-                    what: what.into(),
-                    field: "tan_friction".into(),
-                    value: t,
-                    reason: "the plateaus do not rise with normal stress".into(),
-                })
-            }
-        };
-        let ssr_of = |c: f64, t: f64| -> f64 { x.iter().zip(&y).map(|(s, v)| (v - c - t * s).powi(2)).sum() };
+        let phi_of = |t: f64| friction_angle(what, t, "the plateaus do not rise with normal stress");
+        let ssr_of = |c: f64, t: f64| line_ssr(&x, &y, c, t);
         let note = "standard errors propagated from the plateaus' covariance (generalised least squares)".to_string();
-        let phi_param = |t: f64, var_t: f64| FittedParam {
-            name: "friction_angle_rad".into(),
-            unit: "rad".into(),
-            value: t.atan(),
-            std_error: var_t.sqrt() / (1.0 + t * t),
-        };
         if beta[0] >= 0.0 {
             let (c, t) = (beta[0], beta[1]);
             let phi = phi_of(t)?;
@@ -354,7 +359,7 @@ impl JanosiFit {
                     value: c,
                     std_error: cov[(0, 0)].sqrt(),
                 },
-                phi_param(t, cov[(1, 1)]),
+                friction_param(t, cov[(1, 1)].sqrt()),
             ];
             let mut report = FitReport::new(
                 what,
@@ -381,7 +386,7 @@ impl JanosiFit {
             let phi = phi_of(t)?;
             let mut report = FitReport::new(
                 what,
-                vec![phi_param(t, cov[(0, 0)])],
+                vec![friction_param(t, cov[(0, 0)].sqrt())],
                 &y,
                 ssr_of(0.0, t),
                 0,
