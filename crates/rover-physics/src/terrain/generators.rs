@@ -180,19 +180,12 @@ impl CraterField {
     pub fn sample(&self, grid: &GridSpec) -> Result<Vec<Crater>> {
         self.validate()?;
         let pad = EJECTA_EXTENT * 0.5 * self.max_diameter_m;
-        let (x0, x1) = (grid.x0_m() - pad, grid.x_max_m() + pad);
-        let (y0, y1) = (grid.y0_m() - pad, grid.y_max_m() + pad);
-        let expected = self.craters_per_m2() * (x1 - x0) * (y1 - y0);
-        if expected.is_nan() || expected >= MAX_FEATURES as f64 {
-            return Err(PhysicsError::Inconsistent {
-                field: "crater field".into(),
-                reason: format!(
-                    "{expected:.0} craters expected on the map, more than {MAX_FEATURES}: \
-                     raise min_diameter_m or lower density_per_m2"
-                ),
-            });
-        }
-        let n = expected.round() as usize;
+        let ((x0, x1), (y0, y1)) = padded_extent(grid, pad);
+        let n = feature_count(
+            "crater",
+            self.craters_per_m2() * (x1 - x0) * (y1 - y0),
+            "raise min_diameter_m or lower density_per_m2",
+        )?;
         let (a, b) = (
             self.min_diameter_m.powf(-self.exponent),
             self.max_diameter_m.powf(-self.exponent),
@@ -218,6 +211,27 @@ impl CraterField {
         }
         Ok(out)
     }
+}
+
+/// The grid's extent widened by `pad` \[m\] on every side, ((x0, x1), (y0, y1)) \[m\]: features
+/// centred just off the map still reach onto it.
+fn padded_extent(grid: &GridSpec, pad_m: f64) -> ((f64, f64), (f64, f64)) {
+    (
+        (grid.x0_m() - pad_m, grid.x_max_m() + pad_m),
+        (grid.y0_m() - pad_m, grid.y_max_m() + pad_m),
+    )
+}
+
+/// The number of `kind`s to place, `expected` rounded; an error with `advice` when that is
+/// not a number or reaches [`MAX_FEATURES`].
+fn feature_count(kind: &str, expected: f64, advice: &str) -> Result<usize> {
+    if expected.is_nan() || expected >= MAX_FEATURES as f64 {
+        return Err(PhysicsError::Inconsistent {
+            field: format!("{kind} field"),
+            reason: format!("{expected:.0} {kind}s expected on the map, more than {MAX_FEATURES}: {advice}"),
+        });
+    }
+    Ok(expected.round() as usize)
 }
 
 /// Add craters to a map: each crater's [`Crater::profile_m`] is added to the node heights
@@ -344,18 +358,8 @@ impl RockField {
         let table = self.table();
         let total = table[ROCK_TABLE].1;
         let pad = 0.5 * self.max_diameter_m;
-        let (x0, x1) = (grid.x0_m() - pad, grid.x_max_m() + pad);
-        let (y0, y1) = (grid.y0_m() - pad, grid.y_max_m() + pad);
-        let expected = total * (x1 - x0) * (y1 - y0);
-        if expected.is_nan() || expected >= MAX_FEATURES as f64 {
-            return Err(PhysicsError::Inconsistent {
-                field: "rock field".into(),
-                reason: format!(
-                    "{expected:.0} rocks expected on the map, more than {MAX_FEATURES}: raise min_diameter_m"
-                ),
-            });
-        }
-        let n = expected.round() as usize;
+        let ((x0, x1), (y0, y1)) = padded_extent(grid, pad);
+        let n = feature_count("rock", total * (x1 - x0) * (y1 - y0), "raise min_diameter_m")?;
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed);
         let mut out = Vec::with_capacity(n);
         for _ in 0..n {
