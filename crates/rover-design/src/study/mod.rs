@@ -14,7 +14,7 @@ pub use compare::{ScenarioRun, TestbedCurve, TestbedVerification, run_scenarios,
 pub use design::{DesignEvaluator, DesignFailure, DesignMetrics, StateMetrics, power_curve};
 pub use evaluate::{EvalContext, Infeasible, StateEval, WheelState, power_obtained};
 pub use optimize::{DesignPoint, Optimization, WheelProblem, choose, summarize};
-pub use platform::{DrivingState, Platform, WheelDesign};
+pub use platform::{DrivingState, Platform, SEED_HEADING_DEG, SEED_SLIP, SEED_SPEED_M_S, SEED_STATES_DEG, WheelDesign};
 pub use sensitivity::{SensParam, SensRange, Sensitivity, SensitivitySettings, analyse};
 pub use spec::{
     ChoiceRule, ComparedRover, Constraint, Fidelity, Objective, ScenarioSpec, SolarSpec, StudySpec, SunModel,

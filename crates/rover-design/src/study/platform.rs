@@ -141,28 +141,40 @@ pub struct DrivingState {
     pub slip: f64,
 }
 
+/// The five driving states of MODEL.md §5 as (name, longitudinal slope \[deg\], side slope
+/// \[deg\]); the seed's Fig. 9 is not in the text, so these are an assumption: flat; climb
+/// 2.2°; descend 2.2°; 2.2° side slope; climb 7° — the site's average and largest slopes
+/// (seed §4.1). On the side slope the right (south) side is down, so the deck faces the
+/// equator. Study files state them in degrees; [`DrivingState::seed_states`] in radians.
+pub const SEED_STATES_DEG: [(&str, f64, f64); 5] = [
+    ("flat", 0.0, 0.0),
+    ("climb-2.2", 2.2, 0.0),
+    ("descend-2.2", -2.2, 0.0),
+    ("side-2.2", 0.0, 2.2),
+    ("climb-7", 7.0, 0.0),
+];
+/// Heading of the seed's states: east \[deg from north, clockwise\].
+pub const SEED_HEADING_DEG: f64 = 90.0;
+/// Speed of the seed's states \[m/s\] (seed §5.1).
+pub const SEED_SPEED_M_S: f64 = 0.05;
+/// Commanded slip of the seed's states \[-\] (seed §5.1).
+pub const SEED_SLIP: f64 = 0.2;
+
 impl DrivingState {
-    /// The five states of MODEL.md §5 (the seed's Fig. 9 is not in the text, so these are an
-    /// assumption): flat; climb 2.2°; descend 2.2°; 2.2° side slope; climb 7° — the site's
-    /// average and largest slopes (seed §4.1). All at 0.05 m/s and slip 0.2 (seed §5.1),
-    /// heading east; on the side slope the right (south) side is down, so the deck faces
-    /// the equator.
+    /// The five states of [`SEED_STATES_DEG`], heading [`SEED_HEADING_DEG`] at
+    /// [`SEED_SPEED_M_S`] and slip [`SEED_SLIP`].
     pub fn seed_states() -> Vec<DrivingState> {
-        let s = |name: &str, slope_deg: f64, side_deg: f64| DrivingState {
-            name: name.into(),
-            slope_rad: slope_deg.to_radians(),
-            side_slope_rad: side_deg.to_radians(),
-            heading_rad: 90f64.to_radians(),
-            speed_m_s: 0.05,
-            slip: 0.2,
-        };
-        vec![
-            s("flat", 0.0, 0.0),
-            s("climb-2.2", 2.2, 0.0),
-            s("descend-2.2", -2.2, 0.0),
-            s("side-2.2", 0.0, 2.2),
-            s("climb-7", 7.0, 0.0),
-        ]
+        SEED_STATES_DEG
+            .iter()
+            .map(|&(name, slope_deg, side_deg)| DrivingState {
+                name: name.into(),
+                slope_rad: slope_deg.to_radians(),
+                side_slope_rad: side_deg.to_radians(),
+                heading_rad: SEED_HEADING_DEG.to_radians(),
+                speed_m_s: SEED_SPEED_M_S,
+                slip: SEED_SLIP,
+            })
+            .collect()
     }
 
     /// Check the ranges: slopes within ±45°, speed > 0, slip in [−1, 1].

@@ -8,8 +8,9 @@ use crate::error::{IoError, Result, read_text};
 use rover_design::calibrate::TestPoint;
 use rover_design::moo::Nsga2Params;
 use rover_design::study::{
-    ChoiceRule, ComparedRover, Constraint, DrivingState, Fidelity, Objective, Platform, ScenarioSpec, SensParam,
-    SensRange, SensitivitySettings, SolarSpec, StudySpec, SunModel, TestbedSpec, WheelDesign, WheelMass,
+    ChoiceRule, ComparedRover, Constraint, DrivingState, Fidelity, Objective, Platform, SEED_HEADING_DEG, SEED_SLIP,
+    SEED_SPEED_M_S, SEED_STATES_DEG, ScenarioSpec, SensParam, SensRange, SensitivitySettings, SolarSpec, StudySpec,
+    SunModel, TestbedSpec, WheelDesign, WheelMass,
 };
 use rover_physics::error::Range;
 use rover_physics::solar::{MeanMotion, Moon, Mount, Panel, Site, parse_utc};
@@ -103,11 +104,11 @@ file_struct!(
         /// Side slope \[deg\], > 0 right side down.
         side_slope_deg: f64 = 0.0,
         /// Heading from north, clockwise \[deg\].
-        heading_deg: f64 = 90.0,
+        heading_deg: f64 = SEED_HEADING_DEG,
         /// Speed \[m/s\].
-        speed_m_s: f64 = 0.05,
+        speed_m_s: f64 = SEED_SPEED_M_S,
         /// Slip \[-\].
-        slip: f64 = 0.2,
+        slip: f64 = SEED_SLIP,
     }
 );
 
@@ -299,19 +300,15 @@ file_struct!(
 );
 
 fn default_states() -> Vec<StateFile> {
-    let s = |name: &str, slope_deg: f64, side_slope_deg: f64| StateFile {
-        name: name.into(),
-        slope_deg,
-        side_slope_deg,
-        ..StateFile::default()
-    };
-    vec![
-        s("flat", 0.0, 0.0),
-        s("climb-2.2", 2.2, 0.0),
-        s("descend-2.2", -2.2, 0.0),
-        s("side-2.2", 0.0, 2.2),
-        s("climb-7", 7.0, 0.0),
-    ]
+    SEED_STATES_DEG
+        .iter()
+        .map(|&(name, slope_deg, side_slope_deg)| StateFile {
+            name: name.into(),
+            slope_deg,
+            side_slope_deg,
+            ..StateFile::default()
+        })
+        .collect()
 }
 
 file_struct!(
