@@ -22,3 +22,17 @@ pub use scenario_file::{ScenarioFile, load_scenario_file};
 pub use soil_file::{SoilFile, load_soil};
 pub use table::{Cell, Format, Table};
 pub use wheel_file::{ContactFile, WheelFile, load_wheel_file};
+
+/// The first ```` ```toml ```` block of a module's `//!` documentation, for tests that check
+/// the documented example parses.
+#[cfg(test)]
+pub(crate) fn module_doc_toml(source: &str) -> String {
+    source
+        .lines()
+        .skip_while(|l| !l.starts_with("//! ```toml"))
+        .skip(1)
+        .take_while(|l| !l.starts_with("//! ```"))
+        .map(|l| l.trim_start_matches("//!").trim_start())
+        .collect::<Vec<_>>()
+        .join("\n")
+}

@@ -323,14 +323,7 @@ mod tests {
 
     #[test]
     fn the_documented_example_parses() {
-        let doc: String = include_str!("rover_file.rs")
-            .lines()
-            .skip_while(|l| !l.starts_with("//! ```toml"))
-            .skip(1)
-            .take_while(|l| !l.starts_with("//! ```"))
-            .map(|l| l.trim_start_matches("//!").trim_start())
-            .collect::<Vec<_>>()
-            .join("\n");
+        let doc = crate::module_doc_toml(include_str!("rover_file.rs"));
         let p = Path::new("doc.toml");
         let rover = RoverFile::parse(&doc, p).unwrap().resolve(&doc, p).unwrap();
         assert_eq!(rover, RoverParams::reference().build().unwrap());

@@ -181,14 +181,7 @@ mod tests {
     use super::*;
 
     fn doc() -> String {
-        include_str!("scenario_file.rs")
-            .lines()
-            .skip_while(|l| !l.starts_with("//! ```toml"))
-            .skip(1)
-            .take_while(|l| !l.starts_with("//! ```"))
-            .map(|l| l.trim_start_matches("//!").trim_start())
-            .collect::<Vec<_>>()
-            .join("\n")
+        crate::module_doc_toml(include_str!("scenario_file.rs"))
     }
 
     fn check(text: &str) -> std::result::Result<ScenarioFile, String> {
