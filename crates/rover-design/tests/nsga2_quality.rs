@@ -23,13 +23,7 @@ fn median_hv_ratio(name: &str, pop: usize, n_gen: usize) -> f64 {
     let mut r: Vec<f64> = (1..=11u64)
         .map(|seed| {
             let s = algo.run(&prob, seed, &mut NoObserver).unwrap();
-            let f: Vec<Vec<f64>> = s
-                .population
-                .iter()
-                .filter(|m| m.is_feasible())
-                .map(|m| m.f.clone())
-                .collect();
-            scorer.score(&f).hv_ratio
+            scorer.score(&s.feasible_objectives()).hv_ratio
         })
         .collect();
     r.sort_by(f64::total_cmp);

@@ -266,14 +266,7 @@ fn run_cmd(a: RunArgs) -> Result<()> {
         return Err(e);
     }
     write_run_csv(&a.out, &RunFile::from_state(&state, wall_s)).context("--out")?;
-    let score = problem.scorer().score(
-        &state
-            .population
-            .iter()
-            .filter(|m| m.is_feasible())
-            .map(|m| m.f.clone())
-            .collect::<Vec<_>>(),
-    );
+    let score = problem.scorer().score(&state.feasible_objectives());
     eprintln!(
         "{}: {} generations, {} evaluations in {:.3} s; HV ratio {:.5}; wrote {}",
         state.problem,
@@ -409,13 +402,7 @@ fn bench_cmd(a: BenchArgs) -> Result<()> {
             let mut r: Vec<f64> = (1..=11u64)
                 .map(|seed| {
                     let s = pool.install(|| algo.run(&prob, seed, &mut NoObserver))?;
-                    let f: Vec<Vec<f64>> = s
-                        .population
-                        .iter()
-                        .filter(|m| m.is_feasible())
-                        .map(|m| m.f.clone())
-                        .collect();
-                    Ok(scorer.score(&f).hv_ratio)
+                    Ok(scorer.score(&s.feasible_objectives()).hv_ratio)
                 })
                 .collect::<Result<_>>()?;
             let (lo, hi) = (

@@ -90,6 +90,16 @@ impl Nsga2State {
     pub fn front(&self) -> Vec<&Individual> {
         self.population.iter().filter(|i| i.rank == Some(0)).collect()
     }
+
+    /// The objective vectors of the feasible members, in population order: what a quality
+    /// indicator scores.
+    pub fn feasible_objectives(&self) -> Vec<Vec<f64>> {
+        self.population
+            .iter()
+            .filter(|m| m.is_feasible())
+            .map(|m| m.f.clone())
+            .collect()
+    }
 }
 
 /// What an observer tells the loop after a generation.
