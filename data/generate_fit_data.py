@@ -23,7 +23,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 NOISE_FRACTION = 0.01
 G_EARTH = 9.81  # m s^-2: bevameter and shear tests are run on Earth.
 
-# kls1 (seed Table 1, lumped reading, MODEL.md section 2)
+# kls1 (seed Table 1, lumped reading, docs/model.md section 2)
 KLS1 = dict(keq=1.1453e6, n=0.5425, c=1999.99, phi_deg=41.55, k=0.0017)
 # kls1-bevameter (Lim et al. 2021, three-plate Bekker fit)
 KLS1_BEV = dict(kc=-44.06e3, kphi=3581.8e3, n=1.2594)

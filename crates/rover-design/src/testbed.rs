@@ -1,5 +1,5 @@
 //! Single-wheel testbed: slip sweeps at a fixed load, and the seed's testbed wheels with
-//! their measured values (seed §5.2, MODEL.md §6).
+//! their measured values (seed §5.2, docs/model.md §6).
 
 use rover_physics::PhysicsError;
 use rover_physics::wheel::{Equilibrium, WheelTerrain};
@@ -37,7 +37,7 @@ pub fn slip_sweep(model: &WheelTerrain, load_n: f64, slip_angle_rad: f64, slips:
         .collect()
 }
 
-/// A measured testbed point (seed §5.2.2, MODEL.md §6).
+/// A measured testbed point (seed §5.2.2, docs/model.md §6).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measured {
     /// Slip ratio of the measurement \[-\].
@@ -72,7 +72,7 @@ pub const TESTBED_GRAVITY_M_S2: f64 = 9.81;
 pub const TESTBED_SLIPS: [f64; 3] = [0.33, 0.5, 0.74];
 
 /// The seed's three testbed wheels on KLS-1 (γ = 1.756 t m⁻³) with the values it measured
-/// at λ = 0.5 (seed §5.2.2 and Figs. 19–21, as MODEL.md §6 tabulates them). The seed
+/// at λ = 0.5 (seed §5.2.2 and Figs. 19–21, as docs/model.md §6 tabulates them). The seed
 /// gives no sinkage for rover-1.
 pub const SEED_TESTBED: [TestbedWheel; 3] = [
     TestbedWheel {

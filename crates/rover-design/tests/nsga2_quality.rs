@@ -1,7 +1,7 @@
 //! Quality on the standard test problems, median over 11 seeds (issue acceptance):
 //! ZDT1 and ZDT3 at 100 × 250 with pymoo's defaults, HV ratio ≥ 0.99; BNH, TNK, SRN at
 //! 50 × 100, ≥ 0.98, 0.97, 0.97. Normalisation by the true front's ideal and nadir points,
-//! reference point (1.1, 1.1) (NSGA2.md).
+//! reference point (1.1, 1.1) (docs/nsga2.md).
 //!
 //! ZDT2 is held to 0.985, not 0.99: pymoo 0.6.2's own NSGA2 with the same settings, scored
 //! the same way on this machine (seeds 1–11), has a median of 0.98721 (range 0.98611–0.98776).

@@ -1,4 +1,4 @@
-//! Evidence for the wheel–terrain model (MODEL.md §3): convergence, invariants, limits,
+//! Evidence for the wheel–terrain model (docs/model.md §3): convergence, invariants, limits,
 //! the seed's testbed orderings, and input validation.
 
 use proptest::prelude::*;
@@ -351,7 +351,7 @@ fn normal_force_scales_with_width_for_the_lumped_law() {
     assert!((b.ty_nm - 2.0 * a.ty_nm).abs() < 1e-12 * b.ty_nm.abs());
 }
 
-/// The seed's testbed (§5.2, MODEL.md §6): KLS-1, Earth gravity, slip 0.33, 0.5, 0.74.
+/// The seed's testbed (§5.2, docs/model.md §6): KLS-1, Earth gravity, slip 0.33, 0.5, 0.74.
 #[test]
 fn seed_testbed_orderings_hold() {
     let initial = smooth(0.045, 0.06, kls1(), 9.81);

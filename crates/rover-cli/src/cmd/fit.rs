@@ -1,5 +1,5 @@
 //! `rover-mdo soil fit`: fit soil parameters to bevameter and shear tests and write a soil
-//! file (MODEL.md §2, seed §2.2; `docs/fitting.md`).
+//! file (docs/model.md §2, seed §2.2; `docs/fitting.md`).
 //!
 //! Which parameters come from which file:
 //! - `--pressure-sinkage PS.csv`: the pressure–sinkage law (`--law lumped|bekker|reece`;

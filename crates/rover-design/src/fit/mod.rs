@@ -1,4 +1,4 @@
-//! Soil parameter fitting to bevameter and shear tests (MODEL.md §2, seed §2.2).
+//! Soil parameter fitting to bevameter and shear tests (docs/model.md §2, seed §2.2).
 //!
 //! - [`fit_lumped`]: (keq, n) of σ = keq zⁿ, from one plate (or several, pooled);
 //! - [`fit_bekker`]: (kc, kφ, n) of σ = (kc/b + kφ) zⁿ, from two or more plate widths;
@@ -11,7 +11,7 @@
 //! residuals in the measured quantity (pressure or shear stress), which is the maximum
 //! likelihood estimate under additive Gaussian noise of constant variance. Positive
 //! parameters are fitted through a log transform; Bekker kc, which a least-squares fit over
-//! several plates may legitimately make negative (MODEL.md §2), is not. Each fit returns a
+//! several plates may legitimately make negative (docs/model.md §2), is not. Each fit returns a
 //! [`FitReport`]: values with standard errors from the Jacobian at the solution, RMSE, R²
 //! and the number of points. See `docs/fitting.md`.
 

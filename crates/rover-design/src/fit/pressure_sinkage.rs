@@ -1,4 +1,4 @@
-//! Pressure–sinkage fits: lumped, Bekker and Reece (MODEL.md §2, seed §2.2.1).
+//! Pressure–sinkage fits: lumped, Bekker and Reece (docs/model.md §2, seed §2.2.1).
 
 use super::FitReport;
 use super::lm::{Param, Transform, fit, require_points};
@@ -174,7 +174,7 @@ pub fn fit_lumped(points: &[PlatePoint]) -> Result<PressureSinkageFit> {
 /// Levenberg–Marquardt on the pressure residuals (Bekker, *Introduction to Terrain–Vehicle
 /// Systems*, 1969; Wong, *Theory of Ground Vehicles*, 4th ed., §2.4.1).
 ///
-/// Parameters: kc \[N m^-(n+1)\] untransformed (it may come out negative, MODEL.md §2),
+/// Parameters: kc \[N m^-(n+1)\] untransformed (it may come out negative, docs/model.md §2),
 /// kφ > 0 \[N m^-(n+2)\] and n > 0 \[-\] through a log transform. Starting values: the
 /// classical two-step method (a log–log line per plate for n and k_b, then the line
 /// k_b = kc/b + kφ). With a single width kc and kφ can't be separated, and this refuses.

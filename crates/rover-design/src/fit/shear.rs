@@ -1,4 +1,4 @@
-//! Shear fits: Mohr–Coulomb (c, φ) and Janosi–Hanamoto K (MODEL.md §2, seed §2.2.2).
+//! Shear fits: Mohr–Coulomb (c, φ) and Janosi–Hanamoto K (docs/model.md §2, seed §2.2.2).
 
 use super::lm::{Param, Transform, fit, require_points};
 use super::{FitReport, FittedParam};

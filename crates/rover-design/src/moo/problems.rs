@@ -65,7 +65,7 @@ impl TestProblem {
     }
 
     /// The normalised hypervolume of the true front with reference point (1.1, 1.1), as
-    /// published in `NSGA2.md` (5 decimals); `None` for OSY, which it does not list.
+    /// published in docs/nsga2.md (5 decimals); `None` for OSY, which it does not list.
     pub fn published_true_hv(&self) -> Option<f64> {
         match self.kind {
             Kind::Zdt1 => Some(0.87667),
@@ -176,7 +176,7 @@ impl TestProblem {
 }
 
 /// Scores a set of objective vectors against a true front: normalised by the front's ideal
-/// and nadir points, hypervolume with reference point 1.1 in every objective (NSGA2.md).
+/// and nadir points, hypervolume with reference point 1.1 in every objective (docs/nsga2.md).
 #[derive(Debug, Clone)]
 pub struct Scorer {
     /// The true front.
@@ -335,7 +335,7 @@ impl Problem for TestProblem {
 mod tests {
     use super::*;
 
-    /// The sampled true fronts reproduce the normalised hypervolumes of NSGA2.md, which are
+    /// The sampled true fronts reproduce the normalised hypervolumes of docs/nsga2.md, which are
     /// given to 5 decimals: agreement within 1e-5 (rounding plus sampling error).
     #[test]
     fn true_fronts_reproduce_the_published_hypervolumes() {

@@ -1,5 +1,5 @@
 //! A wheel design evaluated over the study's driving states, at either fidelity, and turned
-//! into objectives and constraints (seed eqs. 23–24, MODEL.md §5).
+//! into objectives and constraints (seed eqs. 23–24, docs/model.md §5).
 
 use super::evaluate::{EvalContext, power_obtained};
 use super::platform::{DrivingState, Platform, WheelDesign};

@@ -1,5 +1,5 @@
 //! Quasi-static evaluation of a wheel design over the driving states (seed eq. 23,
-//! MODEL.md §5).
+//! docs/model.md §5).
 //!
 //! In each state the rover drives steadily on a plane at the commanded slip. The static
 //! wheel loads follow from the platform ([`Platform::wheel_loads`]); each wheel's sinkage,

@@ -1,4 +1,4 @@
-//! The design study (seed §4–§5, MODEL.md §5–§6): the platform and its driving states, the
+//! The design study (seed §4–§5, docs/model.md §5–§6): the platform and its driving states, the
 //! evaluation of a wheel design, objectives and constraints, sensitivity analysis, the
 //! optimization and the choice of a design.
 

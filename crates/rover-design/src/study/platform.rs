@@ -1,11 +1,11 @@
-//! The rover platform and its driving states for the design study (MODEL.md §5).
+//! The rover platform and its driving states for the design study (docs/model.md §5).
 
 use rover_physics::error::{Range, Result, check, positive};
 use rover_physics::wheel::{Grousers, WheelGeometry};
 
 /// The rover platform: everything but the wheel design.
 ///
-/// The reference rover of MODEL.md §5 is [`Platform::reference`]; Figure 7 of the seed,
+/// The reference rover of docs/model.md §5 is [`Platform::reference`]; Figure 7 of the seed,
 /// which defines it, is not in the text, so its numbers are assumptions, recorded here.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Platform {
@@ -27,12 +27,12 @@ pub struct Platform {
     pub motor_efficiency: f64,
     /// Avionics power, always on \[W\].
     pub avionics_w: f64,
-    /// Whether braking wheels return power (false: braking counts as zero, MODEL.md §4).
+    /// Whether braking wheels return power (false: braking counts as zero, docs/model.md §4).
     pub regenerative_braking: bool,
 }
 
 impl Platform {
-    /// The reference rover (MODEL.md §5): 20 kg (the testbed's 48 N per wheel is Earth
+    /// The reference rover (docs/model.md §5): 20 kg (the testbed's 48 N per wheel is Earth
     /// weight for about 19.6 kg), lunar gravity 1.625 m s⁻², four driven wheels on a rigid
     /// chassis with a passive differential rocker, motor efficiency 0.75, avionics 20 W.
     /// Assumed here (not in the seed's text): wheelbase 0.40 m and track 0.36 m (a
@@ -141,7 +141,7 @@ pub struct DrivingState {
     pub slip: f64,
 }
 
-/// The five driving states of MODEL.md §5 as (name, longitudinal slope \[deg\], side slope
+/// The five driving states of docs/model.md §5 as (name, longitudinal slope \[deg\], side slope
 /// \[deg\]); the seed's Fig. 9 is not in the text, so these are an assumption: flat; climb
 /// 2.2°; descend 2.2°; 2.2° side slope; climb 7° — the site's average and largest slopes
 /// (seed §4.1). On the side slope the right (south) side is down, so the deck faces the

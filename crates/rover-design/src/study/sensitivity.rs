@@ -1,5 +1,5 @@
 //! Sensitivity of the drawbar pull and the power consumed to the wheel's geometry
-//! (seed §4.2, Fig. 10; MODEL.md §5): one-at-a-time sweeps and local rates of change, as the
+//! (seed §4.2, Fig. 10; docs/model.md §5): one-at-a-time sweeps and local rates of change, as the
 //! seed does, plus Morris elementary effects (Morris 1991; μ* of Campolongo et al. 2007).
 //!
 //! A design that can't carry its load in a state (a buried wheel) is recorded as such and

@@ -73,7 +73,7 @@ pub struct SolarSpec {
     pub start_tt_s: f64,
     /// Sampling step of the power over the solar day \[s\].
     pub step_s: f64,
-    /// Daylight available to the mission \[s\] (MODEL.md §5: 14.75 days).
+    /// Daylight available to the mission \[s\] (docs/model.md §5: 14.75 days).
     pub mission_daylight_s: f64,
     /// The panel.
     pub panel: Panel,

@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 /// The embedded default study: the seed's case, commented.
 pub const DEFAULT_STUDY: &str = include_str!("default_study.toml");
 
-/// The seed's measured testbed points (MODEL.md §6), the default calibration data.
+/// The seed's measured testbed points (docs/model.md §6), the default calibration data.
 pub const SEED_TESTBED_CSV: &str = include_str!("../../../../data/seed_testbed.csv");
 
 macro_rules! file_struct {
@@ -857,7 +857,7 @@ impl StudyFile {
             }
             None => (
                 crate::calibration_data::parse_test_points(SEED_TESTBED_CSV, Path::new("data/seed_testbed.csv"))?,
-                "data/seed_testbed.csv (the seed's measured points, MODEL.md §6)".into(),
+                "data/seed_testbed.csv (the seed's measured points, docs/model.md §6)".into(),
             ),
         };
         let testbed = TestbedSpec {

@@ -13,7 +13,7 @@ use rover_design::testbed::SEED_TESTBED;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 
-/// The seed's reported design points (MODEL.md §5): (name, r, b, f1 = mean tractive
+/// The seed's reported design points (docs/model.md §5): (name, r, b, f1 = mean tractive
 /// coefficient, f2 = mean power margin \[W\]).
 pub const SEED_POINTS: [(&str, f64, f64, f64, f64); 2] = [
     ("seed initial", 0.045, 0.06, 0.379, 1.919),
@@ -649,7 +649,7 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         but with its stated 0.1 m² panel at η 0.27 the mean power over the daylight at 44° N is only about 17 W, \
         below the 20 W of avionics alone, so every design here has a negative margin; the seed's rover, panel and \
         driving states (its Figs. 7 and 9) are not in its text, and these are our assumptions (below). \
-        The tractive coefficients depend on the soil reading of Table 1 and on the contact model (MODEL.md §2–§3); \
+        The tractive coefficients depend on the soil reading of Table 1 and on the contact model (docs/model.md §2–§3); \
         the seed's chosen design lies outside its own b/(2r) band, so it can't be on our front.</p>\n",
     );
 
@@ -768,12 +768,12 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
                 .collect::<Vec<_>>()
                 .join("; ")
         ),
-        "Rover-2 is not in the text: r 0.10 m, b 0.08 m (MODEL.md §6).".to_string(),
+        "Rover-2 is not in the text: r 0.10 m, b 0.08 m (docs/model.md §6).".to_string(),
         "Sensitivity lugs: 16 lugs 3 mm high and 2 mm wide on the initial wheel (the seed gives none).".to_string(),
     ] {
         h.push_str(&format!("<li>{}</li>\n", esc(&a)));
     }
-    h.push_str("</ul>\n<h2>Seed inconsistencies (MODEL.md §7)</h2>\n<ol>\n");
+    h.push_str("</ul>\n<h2>Seed inconsistencies (docs/model.md §7)</h2>\n<ol>\n");
     for a in [
         "Eq. 2 (azimuth) has a sign error; the corrected azimuth is used.",
         "Table 1's keq unit and prefix can't both be right; the KLS-1 preset records the reading used.",
@@ -801,7 +801,7 @@ fn strip_xml_header(svg: &str) -> &str {
     }
 }
 
-/// Write every output into `dir`: the CSVs, `population.csv` (NSGA2.md's result format),
+/// Write every output into `dir`: the CSVs, `population.csv` (the `nsga-front-csv/1` format of docs/nsga2.md),
 /// `summary.json`, the figures as SVG under `plots/`, and `report.html`. Returns the files
 /// written.
 pub fn write_outputs(dir: &Path, o: &StudyOutputs, optimization_wall_s: f64) -> Result<Vec<PathBuf>> {

@@ -1,5 +1,5 @@
 //! The rover: mass properties, wheel layout, suspension, drive train and panel
-//! (MODEL.md §4–§5, seed §3.2 and §4).
+//! (docs/model.md §4–§5, seed §3.2 and §4).
 //!
 //! Frame of the chassis: origin at the midpoint of the wheel centres (the chassis reference
 //! point), x forward, y left, z up. Wheel positions, the centre of mass and the suspension
@@ -108,7 +108,7 @@ impl RoverParams {
         }
     }
 
-    /// The reference rover of MODEL.md §5: 4 wheels all driven on a passive differential
+    /// The reference rover of docs/model.md §4: 4 wheels all driven on a passive differential
     /// rocker, 20 kg, motor efficiency 0.75, avionics 20 W, one horizontal body panel of
     /// 0.1 m² at η = 0.27, wheel r = 0.045 m, b = 0.06 m (the seed's initial wheel).
     ///

@@ -1,4 +1,4 @@
-//! Rigid multibody tree in generalized coordinates (MODEL.md §4, seed eq. 22):
+//! Rigid multibody tree in generalized coordinates (docs/model.md §4, seed eq. 22):
 //! H(q) q̈ + C(q, q̇) + G(q) = τ + Jᵀ Fext.
 //!
 //! Spatial vectors (Featherstone, *Rigid Body Dynamics Algorithms*, 2008) are expressed in

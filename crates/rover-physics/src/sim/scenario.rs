@@ -100,7 +100,7 @@ pub struct Scenario {
     pub start_tt_s: f64,
     /// Sun model.
     pub sun: Sun,
-    /// Daylight available to the mission \[s\] (MODEL.md §5: 14.75 days).
+    /// Daylight available to the mission \[s\] (docs/model.md §5: 14.75 days).
     pub mission_daylight_s: f64,
     /// Initial transient excluded from the summary statistics \[s\].
     pub settle_s: f64,
@@ -116,7 +116,7 @@ pub const CHANGE3_LANDING_TT_S: f64 = 440_298_727.0;
 
 impl Scenario {
     /// One of the seed's scenarios at 44.12° N, 19.51° W: `flat`, `climb-2.2`,
-    /// `descend-2.2`, `side-2.2`, `climb-7` (MODEL.md §5–§6), with the ground it runs on.
+    /// `descend-2.2`, `side-2.2`, `climb-7` (docs/model.md §5–§6), with the ground it runs on.
     ///
     /// The rover drives 30 m due east (+x, as on the synthetic terrain maps and in the design
     /// study's driving states) at 0.05 m/s and slip 0.2 for 600 s, at lunar gravity 1.625

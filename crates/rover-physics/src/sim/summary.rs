@@ -114,7 +114,7 @@ pub struct Summary {
     /// Mean power consumed \[W\].
     pub power_used_mean_w: f64,
     /// Mean power obtained over the daylight of one solar day from the start, with the
-    /// run's mean attitude \[W\] (MODEL.md §5's Pobt).
+    /// run's mean attitude \[W\] (docs/model.md §5's Pobt).
     pub mission_power_obtained_mean_w: f64,
     /// Power margin Pobt(mission) − Pused \[W\] (seed eq. 23's f2 term).
     pub power_margin_w: f64,

@@ -1,4 +1,4 @@
-//! Soil: pressure–sinkage laws, shear laws and presets (MODEL.md §2, seed §2.2).
+//! Soil: pressure–sinkage laws, shear laws and presets (docs/model.md §2, seed §2.2).
 //!
 //! A [`Soil`] is validated at construction and then used in hot loops without further
 //! checks. Every pressure–sinkage law reduces, for a given contact width and gravity, to
@@ -11,7 +11,7 @@ pub use presets::{PRESET_NAMES, preset};
 
 use crate::error::{PhysicsError, Range, Result, check, non_negative, positive};
 
-/// A pressure–sinkage law (MODEL.md §2).
+/// A pressure–sinkage law (docs/model.md §2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum PressureSinkage {
     /// Bekker: σ = (kc/b + kφ) z^n.
@@ -233,7 +233,7 @@ impl Soil {
     }
 
     /// Effective pressure–sinkage modulus for width `width_m` and exponent `n` under
-    /// gravity `gravity_m_s2`, checked to be positive (MODEL.md §2: a negative Bekker kc
+    /// gravity `gravity_m_s2`, checked to be positive (docs/model.md §2: a negative Bekker kc
     /// is refused where kc/b + kφ ≤ 0).
     pub fn modulus_for_width(&self, width_m: f64, n: f64, gravity_m_s2: f64) -> Result<f64> {
         let k =

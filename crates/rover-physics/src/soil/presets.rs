@@ -1,4 +1,4 @@
-//! Named soil presets, each with its source (MODEL.md §2 table).
+//! Named soil presets, each with its source (docs/model.md §2 table).
 
 use super::{PressureSinkage, Soil, SoilParams};
 
@@ -26,7 +26,7 @@ fn deg(v: f64) -> f64 {
     v.to_radians()
 }
 
-/// Bekker soil from the MODEL.md table's units: kc in kN m^-(n+1), kφ in kN m^-(n+2),
+/// Bekker soil from the units of the docs/model.md §2.3 table: kc in kN m^-(n+1), kφ in kN m^-(n+2),
 /// c in kPa, φ in degrees, K in m.
 #[allow(clippy::too_many_arguments)]
 fn bekker(
@@ -62,7 +62,7 @@ pub fn preset(name: &str) -> Option<Soil> {
         // KLS-1 as the seed's Table 1 gives it: γd = 1.756 t m⁻³, n = 0.5425,
         // keq = 1.1453 "kN/m^n", c = 1999.99 Pa, φ = 41.55°, K = 0.0017 m.
         //
-        // Reading of keq (MODEL.md §2): taken literally, keq = 1145.3 — in the lumped
+        // Reading of keq (docs/model.md §2): taken literally, keq = 1145.3 — in the lumped
         // reading σ = keq z^n or in the seed's eq. 5 reading σ = keq (z/b)^n — gives no
         // load equilibrium for the 0.06 m × 0.10 m wheel at 48 N: it sinks past its radius.
         // The unit "m^n" points to the lumped law σ = keq z^n, and reading the prefix as
@@ -73,7 +73,7 @@ pub fn preset(name: &str) -> Option<Soil> {
         // σ ~ b^-n times larger pressures, sinkage well under 1 mm).
         "kls1" => SoilParams {
             name: "kls1".into(),
-            source: "Kim & Yu, Energies 13:6652 (2020), Table 1; keq read as 1.1453 MN m^-(n+2) in the lumped law (MODEL.md §2)".into(),
+            source: "Kim & Yu, Energies 13:6652 (2020), Table 1; keq read as 1.1453 MN m^-(n+2) in the lumped law (docs/model.md §2)".into(),
             pressure_sinkage: PressureSinkage::Lumped { keq: 1.1453e6, n: 0.5425 },
             cohesion_pa: 1999.99,
             friction_angle_rad: deg(41.55),

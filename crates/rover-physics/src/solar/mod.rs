@@ -1,6 +1,6 @@
 //! Solar power at a site on a planetary body: the Sun's position, panel incidence with the
 //! rover's attitude, power, time series and the energy map (seed §2.1 and §5.2.3,
-//! MODEL.md §1, `docs/solar.md`).
+//! docs/model.md §1, `docs/solar.md`).
 //!
 //! The chain is: a [`SubsolarModel`] gives the subsolar point and the irradiance at an
 //! instant; [`sun_at_site`] turns it into the Sun's elevation, azimuth and unit vector in
@@ -35,7 +35,7 @@ pub const SEED_SOLAR_CONSTANT_W_M2: f64 = 1367.0;
 /// Mean synodic month \[s\] (29.530589 d; Meeus ch. 49).
 pub const SYNODIC_MONTH_S: f64 = 29.530_589 * time::SECONDS_PER_DAY;
 /// Period of the seed's declination term \[s\] (346.62 d, the eclipse year: the Sun's
-/// return to the lunar node; MODEL.md §1).
+/// return to the lunar node; docs/model.md §1).
 pub const SEED_DECLINATION_PERIOD_S: f64 = 346.62 * time::SECONDS_PER_DAY;
 
 /// The subsolar point and the irradiance at one instant.
@@ -145,7 +145,7 @@ impl Body for Moon {
     }
 }
 
-/// The seed's mean-motion subsolar model (MODEL.md §1, fidelity 1): the subsolar longitude
+/// The seed's mean-motion subsolar model (docs/model.md §1, fidelity 1): the subsolar longitude
 /// falls uniformly by 2π per solar day and the subsolar latitude is a sinusoid,
 ///
 /// λss(t) = λ0 − 2π (t − t0)/P,  δ(t) = ε sin(2π (t − t0)/Pδ + φδ),
@@ -293,7 +293,7 @@ pub struct SunAtSite {
     pub irradiance_w_m2: f64,
 }
 
-/// The Sun's position at a site from the subsolar point (MODEL.md §1):
+/// The Sun's position at a site from the subsolar point (docs/model.md §1):
 ///
 /// ŝ = (−cos δ sin ω, sin δ cos φ − cos δ sin φ cos ω, sin δ sin φ + cos δ cos φ cos ω)
 /// in east-north-up, so sin αs = sin δ sin φ + cos δ cos φ cos ω (seed eq. 1) and

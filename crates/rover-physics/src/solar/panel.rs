@@ -1,5 +1,5 @@
 //! Solar panel mounts, the rover's attitude and the power a panel collects
-//! (MODEL.md §1, seed eqs. 3–4).
+//! (docs/model.md §1, seed eqs. 3–4).
 
 use super::SunAtSite;
 use crate::error::{PhysicsError, Range, Result, check};
@@ -243,7 +243,7 @@ impl Panel {
         self.mount
     }
 
-    /// cos θi = n̂ · ŝ for this mount on a body with axes `frame` (MODEL.md §1). For the
+    /// cos θi = n̂ · ŝ for this mount on a body with axes `frame` (docs/model.md §1). For the
     /// one-axis tracker n̂ is the projection of ŝ on the plane normal to the axis â, so
     /// cos θi = √(1 − (â·ŝ)²); for the two-axis tracker cos θi = 1.
     pub fn cos_incidence(&self, frame: &BodyFrame, sun_enu: &[f64; 3]) -> f64 {

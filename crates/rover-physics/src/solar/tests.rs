@@ -81,7 +81,7 @@ fn subsolar_point_within_0_05_deg_of_de421_2000_2050() {
     assert!(off > 0.4, "{off}");
 }
 
-/// MODEL.md §1: with d between 0.981 and 1.019 AU the irradiance stays in 1310–1415 W m⁻².
+/// docs/model.md §1: with d between 0.981 and 1.019 AU the irradiance stays in 1310–1415 W m⁻².
 #[test]
 fn ephemeris_irradiance_stays_in_the_range_of_the_sun_moon_distance() {
     let moon = Moon::default();
@@ -301,7 +301,7 @@ fn equatorial_day_matches_the_closed_form() {
 }
 
 /// The seed model at the seed's site: its noon maximum, with a horizontal panel and
-/// 1367 W m⁻², is η G cos(φ − δ) ≈ 272 W (MODEL.md §1), not 357 W.
+/// 1367 W m⁻², is η G cos(φ − δ) ≈ 272 W (docs/model.md §1), not 357 W.
 #[test]
 fn seed_noon_maximum_at_44n_is_about_272_w() {
     let model = MeanMotion::seed_moon(0.0).unwrap();

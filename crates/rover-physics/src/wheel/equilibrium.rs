@@ -1,4 +1,4 @@
-//! Load equilibrium: the sinkage at which the normal force carries the load (MODEL.md §3).
+//! Load equilibrium: the sinkage at which the normal force carries the load (docs/model.md §3).
 
 use super::model::{WheelForces, WheelTerrain, check_operating_point};
 use crate::error::{PhysicsError, Result, check, positive};

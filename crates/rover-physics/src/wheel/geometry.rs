@@ -1,4 +1,4 @@
-//! Wheel geometry: radius, width and grousers (MODEL.md §3, seed §3.1).
+//! Wheel geometry: radius, width and grousers (docs/model.md §3, seed §3.1).
 
 use crate::error::{PhysicsError, Result, non_negative, positive};
 
@@ -32,7 +32,7 @@ impl WheelGeometry {
     ///
     /// The grouser area ratio μ = N tg / (2π rs), with rs = r + h (seed eq. 9), is the
     /// fraction of the outer circumference covered by grouser tips. Where N tg exceeds the
-    /// circumference, μ is clamped to 1 and a warning is logged (MODEL.md §3).
+    /// circumference, μ is clamped to 1 and a warning is logged (docs/model.md §3).
     pub fn new(radius_m: f64, width_m: f64, grousers: Grousers) -> Result<Self> {
         positive("radius_m", radius_m)?;
         positive("width_m", width_m)?;

@@ -1,4 +1,4 @@
-//! The wheel–terrain interaction model (MODEL.md §3, seed §3.1, eqs. 8–21).
+//! The wheel–terrain interaction model (docs/model.md §3, seed §3.1, eqs. 8–21).
 //!
 //! - [`geometry`]: radius, width and grousers;
 //! - [`slip`]: slip ratio and slip angle from the kinematics;

@@ -1,4 +1,4 @@
-//! The wheel–terrain model: stresses integrated into forces and moments (MODEL.md §3,
+//! The wheel–terrain model: stresses integrated into forces and moments (docs/model.md §3,
 //! seed eqs. 8–21).
 
 use super::geometry::WheelGeometry;

@@ -1,17 +1,17 @@
-//! The pieces of the Wong–Reece wheel model as pure functions (MODEL.md §3, seed eqs. 8–21).
+//! The pieces of the Wong–Reece wheel model as pure functions (docs/model.md §3, seed eqs. 8–21).
 //!
 //! Angles θ on the rim are measured from the downward vertical through the axle, positive
 //! toward the direction of travel: the entry angle θf > 0 is at the front, the exit angle
 //! θr ≤ 0 at the back.
 
 /// Entry angle θf = acos(1 − hs/r) \[rad\] for sinkage hs ∈ [0, r] \[m\] of a rim of radius
-/// r \[m\] (MODEL.md §3).
+/// r \[m\] (docs/model.md §3).
 #[inline]
 pub fn entry_angle(sinkage_m: f64, radius_m: f64) -> f64 {
     (1.0 - sinkage_m / radius_m).clamp(-1.0, 1.0).acos()
 }
 
-/// Exit angle θr = −acos(1 − κ hs/r) \[rad\] with rebound ratio κ ∈ [0, 1] (MODEL.md §3);
+/// Exit angle θr = −acos(1 − κ hs/r) \[rad\] with rebound ratio κ ∈ [0, 1] (docs/model.md §3);
 /// κ = 0 gives θr = 0, the seed's implicit choice.
 #[inline]
 pub fn exit_angle(sinkage_m: f64, radius_m: f64, rebound_ratio: f64) -> f64 {
@@ -32,7 +32,7 @@ pub fn local_sinkage(theta_rad: f64, entry_angle_rad: f64, radius_m: f64) -> f64
     radius_m * (theta_rad.cos() - entry_angle_rad.cos())
 }
 
-/// Normal stress σ(θ) \[Pa\] on a rim of radius r (seed eq. 8, MODEL.md §3), for a
+/// Normal stress σ(θ) \[Pa\] on a rim of radius r (seed eq. 8, docs/model.md §3), for a
 /// pressure–sinkage law σ = k z^n with modulus k \[N m^-(n+2)\]:
 ///
 /// - front region θm ≤ θ ≤ θf: σ = k [r (cos θ − cos θf)]^n;
@@ -131,7 +131,7 @@ pub fn bulldozing_coefficients(friction_angle_rad: f64) -> (f64, f64) {
 }
 
 /// Side-face bulldozing resistance per unit width Rb(z) = D1 (c z + ½ ρ g z² D2) \[N/m\]
-/// (seed eq. 19 with the unit weight ρ g in place of the printed ρ, MODEL.md §3).
+/// (seed eq. 19 with the unit weight ρ g in place of the printed ρ, docs/model.md §3).
 #[inline]
 pub fn bulldozing_resistance(z_m: f64, cohesion_pa: f64, unit_weight_n_m3: f64, d1: f64, d2: f64) -> f64 {
     if z_m <= 0.0 {

@@ -1,4 +1,4 @@
-//! Shared set-up of the simulator tests: the reference rover of MODEL.md §5 on KLS-1.
+//! Shared set-up of the simulator tests: the reference rover of docs/model.md §4 on KLS-1.
 
 #![allow(dead_code)]
 
