@@ -1,4 +1,4 @@
-//! Calibration of the wheel–soil model to single-wheel test data (seed §5.2.2, MODEL.md §6).
+//! Calibration of the wheel–soil model to single-wheel test data (seed §5.2.2, docs/model.md §6).
 //!
 //! The seed finds that its model overpredicts drawbar pull and torque against its testbed and
 //! names calibration as the remedy. Here chosen parameters of the soil and of the contact
@@ -115,11 +115,11 @@ impl CalibParam {
             "k" | "keq" | "kphi" | "kphi_prime" => CalibParam::Modulus,
             "rebound" | "kappa" => CalibParam::Rebound,
             other => {
-                return Err(DesignError::BadValue {
-                    what: "calibration".into(),
-                    field: format!("--fit {other}"),
-                    value: f64::NAN,
-                    reason: "unknown parameter; valid: a0, a1, c, phi, K, n, n1, k (keq/kphi), rebound".into(),
+                return Err(DesignError::Inconsistent {
+                    field: "calibration: --fit".into(),
+                    reason: format!(
+                        "unknown parameter '{other}'; valid: a0, a1, c, phi, K, n, n1, k (keq/kphi), rebound"
+                    ),
                 });
             }
         })

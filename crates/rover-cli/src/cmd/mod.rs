@@ -62,3 +62,23 @@ pub fn pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
     }
     Ok(b.build()?)
 }
+
+/// Check, before any work, that the output file `path` of `flag` can be written: it is not
+/// a directory and its directory exists (or can be created) and takes a new file. A probe
+/// file is created beside it and removed again; the output itself is written atomically
+/// later.
+pub fn check_output_file(flag: &str, path: &std::path::Path) -> anyhow::Result<()> {
+    if path.is_dir() {
+        anyhow::bail!("{flag} {}: is a directory; give a file name", path.display());
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let fail = |e: std::io::Error| anyhow::anyhow!("{flag} {}: can't write there: {e}", path.display());
+    std::fs::create_dir_all(&dir).map_err(fail)?;
+    let probe = dir.join(format!(".rover-mdo-probe-{}", std::process::id()));
+    std::fs::File::create(&probe).map_err(fail)?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}

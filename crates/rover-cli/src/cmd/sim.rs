@@ -36,10 +36,10 @@ pub struct SimArgs {
     /// `duration_s`, ...); flags given here override it. Paths in it are relative to it.
     scenario_file: Option<PathBuf>,
     /// Scenario preset: flat, climb-2.2, descend-2.2, side-2.2 or climb-7 (seed §5,
-    /// MODEL.md §5); default flat.
+    /// docs/model.md §5); default flat.
     #[arg(long, visible_alias = "preset")]
     scenario: Option<String>,
-    /// Rover file (TOML); default the reference rover of MODEL.md §5.
+    /// Rover file (TOML); default the reference rover of docs/model.md §4.
     #[arg(long)]
     rover_file: Option<PathBuf>,
     /// Replace the rover's wheel by a smooth wheel of this radius [m] (with --wheel-width).
@@ -507,14 +507,14 @@ fn summary_table(out: &Output) -> Table {
         }
         for (k, v) in flat {
             match v {
-                serde_json::Value::Number(n) => t.push(vec![k.into(), Cell::from(n.as_f64().unwrap_or(f64::NAN))]),
+                serde_json::Value::Number(n) => t.push(vec![k.into(), number_cell(&n)]),
                 serde_json::Value::String(s) => t.push(vec![k.into(), Cell::from(s)]),
                 serde_json::Value::Array(a) => {
                     // final_loads_n: one row per wheel, `final_loads_n[i]`.
                     for (i, x) in a.iter().enumerate() {
                         t.push(vec![
                             format!("{k}[{i}]").into(),
-                            Cell::from(x.as_f64().unwrap_or(f64::NAN)),
+                            x.as_number().map_or(Cell::Empty, number_cell),
                         ]);
                     }
                 }
@@ -525,9 +525,15 @@ fn summary_table(out: &Output) -> Table {
     t
 }
 
+/// A summary number as a cell: counts (integers in the JSON) print as integers, "steps 600".
+fn number_cell(n: &serde_json::Number) -> Cell {
+    n.as_i64()
+        .map_or_else(|| Cell::from(n.as_f64().unwrap_or(f64::NAN)), Cell::Int)
+}
+
 /// Pixels of a relief plot outside its plot area (axes, labels, title, colour bar): width,
 /// height.
-const RELIEF_MARGIN_PX: (f64, f64) = (225.0, 102.0);
+const RELIEF_MARGIN_PX: (f64, f64) = (225.0, 142.0);
 
 /// `<stem>-series.<ext>` beside `path`.
 fn series_path(path: &Path) -> PathBuf {

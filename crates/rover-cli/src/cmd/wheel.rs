@@ -33,7 +33,7 @@ enum WheelCommand {
 struct SweepArgs {
     #[command(flatten)]
     flags: WheelFlags,
-    /// Also write the table as CSV to this file.
+    /// Write the table as CSV to this file instead of printing it.
     #[arg(long)]
     out: Option<PathBuf>,
 }
@@ -373,6 +373,12 @@ fn check_slip_angle_deg(v: f64) -> Result<()> {
 }
 
 fn sweep(a: &SweepArgs) -> Result<()> {
+    if let Some(out) = &a.out {
+        super::check_output_file("--out", out)?;
+    }
+    if let Some(p) = &a.flags.plot {
+        super::check_output_file("--plot", p)?;
+    }
     let setup = a.flags.resolve()?;
     for &b in &setup.slip_angles_deg {
         check_slip_angle_deg(b)?;
@@ -394,10 +400,13 @@ fn sweep(a: &SweepArgs) -> Result<()> {
             points.push(pts);
         }
     }
-    print!("{}", t.render(a.flags.format.into()));
-    if let Some(out) = &a.out {
-        rover_io::error::write_file(out, t.to_csv().as_bytes())?;
-        eprintln!("wrote {}", out.display());
+    // With --out the table goes to the file alone; without, to standard output.
+    match &a.out {
+        Some(out) => {
+            rover_io::error::write_file(out, t.to_csv().as_bytes())?;
+            eprintln!("wrote {}", out.display());
+        }
+        None => print!("{}", t.render(a.flags.format.into())),
     }
     if let Some(p) = &a.flags.plot {
         super::plots::slip_sweep_plot(p, &points)?;
