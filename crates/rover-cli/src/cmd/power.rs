@@ -467,6 +467,11 @@ fn plot_map(
             x: months.clone(),
             y: lats.to_vec(),
             z,
+            x_tick_labels: [
+                "Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec",
+            ]
+            .map(String::from)
+            .to_vec(),
             ..Heatmap::default()
         };
         for ext in ["png", "svg"] {

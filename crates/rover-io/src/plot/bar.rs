@@ -47,9 +47,22 @@ impl Draw for BarChart {
         if hi <= 0.0 {
             y1 = 0.0;
         }
+        let body = common::titled(area, &self.title, 22)?;
+        // The legend in a strip above the plot area, never over the bars.
+        let entries: Vec<common::LegendEntry> = self
+            .groups
+            .iter()
+            .enumerate()
+            .map(|(g, (name, _))| common::LegendEntry {
+                name: name.clone(),
+                swatch: common::Swatch::Bar(common::color(g)),
+            })
+            .collect();
+        let (legend, plot) = common::split_legend(&body, &entries, 12 + 70)?;
+        let area = &plot;
         let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, font(22))
             .margin(12)
+            .margin_top(4)
             .x_label_area_size(40)
             .y_label_area_size(70)
             .build_cartesian_2d(-0.5..n as f64 - 0.5, y0..y1)
@@ -66,17 +79,20 @@ impl Draw for BarChart {
             .draw()
             .map_err(pe)?;
         let width = FILL / self.groups.len() as f64;
-        for (g, (name, vals)) in self.groups.iter().enumerate() {
+        let mut bars = Vec::new();
+        for (g, (_, vals)) in self.groups.iter().enumerate() {
             let color = common::color(g);
             let left = -0.5 * FILL + g as f64 * width;
+            let rects: Vec<_> = vals
+                .iter()
+                .enumerate()
+                .filter(|(_, v)| v.is_finite())
+                .map(|(i, &v)| ((i as f64 + left, 0.0), (i as f64 + left + 0.92 * width, v)))
+                .collect();
             chart
-                .draw_series(vals.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(i, &v)| {
-                    let x0 = i as f64 + left;
-                    Rectangle::new([(x0, 0.0), (x0 + 0.92 * width, v)], color.filled())
-                }))
-                .map_err(pe)?
-                .label(name.clone())
-                .legend(move |(x, y)| Rectangle::new([(x + 3, y - 6), (x + 17, y + 6)], color.filled()));
+                .draw_series(rects.iter().map(|&(a, b)| Rectangle::new([a, b], color.filled())))
+                .map_err(pe)?;
+            bars.extend(rects);
         }
         // Category names centred under their bars (the axis itself has no tick labels).
         let base = area.get_base_pixel();
@@ -86,16 +102,10 @@ impl Draw for BarChart {
             area.draw(&Text::new(name.as_str(), (px - base.0, py - base.1 + 8), style.clone()))
                 .map_err(pe)?;
         }
-        // Bars sampled along their height, to keep the legend off them.
-        let samples = self.groups.iter().enumerate().flat_map(|(g, (_, vals))| {
-            let x0 = -0.5 * FILL + (g as f64 + 0.5) * width;
-            vals.iter()
-                .enumerate()
-                .flat_map(move |(i, &v)| (0..=10).map(move |k| (i as f64 + x0, v * f64::from(k) / 10.0)))
-        });
-        common::draw_legend(
-            &mut chart,
-            common::legend_corner(samples, (-0.5, n as f64 - 0.5), (y0, y1)),
-        )
+        if let Some((strip, layout)) = &legend {
+            common::draw_legend_strip(strip, layout, &entries)?;
+        }
+        common::record_panel(&chart, "bar", &self.title, &[], &[], &bars);
+        Ok(())
     }
 }

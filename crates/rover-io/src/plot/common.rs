@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
+use plotters_backend::{BackendColor, BackendCoord, DrawingErrorKind};
 
 use super::{PALETTE, plot_error};
 use crate::error::Result;
@@ -31,7 +32,7 @@ pub trait Draw {
 }
 
 /// Register the embedded font with plotters once per process.
-fn ensure_font() -> DrawResult {
+pub(super) fn ensure_font() -> DrawResult {
     static REGISTERED: OnceLock<DrawResult> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -69,14 +70,46 @@ fn render<DB: DrawingBackend, C: Draw + ?Sized>(chart: &C, root: DrawingArea<DB,
     root.present().map_err(pe)
 }
 
+/// [`render`], recording the layout and dumping it for `file` when [`LAYOUT_ENV`] is set.
+fn render_logged<DB: DrawingBackend, C: Draw + ?Sized>(
+    chart: &C,
+    root: DrawingArea<DB, Shift>,
+    file: &Path,
+) -> DrawResult {
+    if !dumping() {
+        return render(chart, root);
+    }
+    let (result, panels) = with_recording(|| render(chart, root));
+    if result.is_ok() {
+        dump_layout(file, chart.size(), &panels);
+    }
+    result
+}
+
+/// The panels of `chart` as drawn: plot areas, legend boxes and data boxes in pixels.
+pub fn layout<C: Draw + ?Sized>(chart: &C) -> Result<Vec<PanelLayout>> {
+    let label = Path::new("<svg>");
+    prepare(chart).map_err(|m| plot_error(label, m))?;
+    let mut text = String::new();
+    let (result, panels) = with_recording(|| {
+        render(
+            chart,
+            SVGBackend::with_string(&mut text, chart.size()).into_drawing_area(),
+        )
+    });
+    result.map_err(|m| plot_error(label, m))?;
+    Ok(panels)
+}
+
 /// The chart as an SVG document.
 pub fn svg_string<C: Draw + ?Sized>(chart: &C) -> Result<String> {
     let label = Path::new("<svg>");
     prepare(chart).map_err(|m| plot_error(label, m))?;
     let mut text = String::new();
-    render(
+    render_logged(
         chart,
         SVGBackend::with_string(&mut text, chart.size()).into_drawing_area(),
+        label,
     )
     .map_err(|m| plot_error(label, m))?;
     Ok(text)
@@ -129,9 +162,10 @@ pub fn save<C: Draw + ?Sized>(chart: &C, path: &Path) -> Result<()> {
     let bytes = match format {
         Format::Svg => {
             let mut text = String::new();
-            render(
+            render_logged(
                 chart,
                 SVGBackend::with_string(&mut text, chart.size()).into_drawing_area(),
+                path,
             )
             .map_err(|m| plot_error(path, m))?;
             text.into_bytes()
@@ -140,8 +174,12 @@ pub fn save<C: Draw + ?Sized>(chart: &C, path: &Path) -> Result<()> {
             // The bitmap backend encodes PNG only into a file: render into a private
             // temporary file, then move its bytes atomically into place.
             let tmp = TempFile::new("png");
-            render(chart, BitMapBackend::new(&tmp.0, chart.size()).into_drawing_area())
-                .map_err(|m| plot_error(path, m))?;
+            render_logged(
+                chart,
+                PngBackend(BitMapBackend::new(&tmp.0, chart.size())).into_drawing_area(),
+                path,
+            )
+            .map_err(|m| plot_error(path, m))?;
             std::fs::read(&tmp.0).map_err(|source| crate::IoError::File {
                 path: tmp.0.clone(),
                 source,
@@ -149,6 +187,21 @@ pub fn save<C: Draw + ?Sized>(chart: &C, path: &Path) -> Result<()> {
         }
     };
     crate::error::write_file(path, &bytes)
+}
+
+/// Draw `title` (if any) centred at the top of `area` in `size` px and return the area
+/// below it.
+pub fn titled<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    size: u32,
+) -> std::result::Result<DrawingArea<DB, Shift>, String> {
+    if title.is_empty() {
+        return Ok(area.clone());
+    }
+    let body = area.titled(title, font(size)).map_err(pe)?;
+    // A little air between the title and what follows.
+    Ok(body.margin(4, 0, 0, 0))
 }
 
 /// Palette colour number `i` (cycled).
@@ -265,8 +318,8 @@ pub fn colorbar<DB: DrawingBackend>(
     let bar_w = 130.min(w / 3);
     let (main, bar) = area.split_horizontally(w - bar_w);
     let mut chart = ChartBuilder::on(&bar)
-        .margin_top(50)
-        .margin_bottom(55)
+        .margin_top(12)
+        .margin_bottom(60)
         .margin_right(10)
         .y_label_area_size(70)
         .build_cartesian_2d(0.0..1.0, lo..hi)
@@ -293,8 +346,8 @@ pub fn colorbar<DB: DrawingBackend>(
     Ok(main)
 }
 
-/// Draw markers (large black symbols with their names) on a chart and give them legend
-/// entries. Non-finite markers are skipped.
+/// Draw markers (large black symbols with their names) on a chart; their legend entries come
+/// from [`series_entries`]. Non-finite markers are skipped.
 pub fn draw_markers<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     markers: &[super::Marker],
@@ -311,9 +364,7 @@ where
                     + Polygon::new(symbol(k), BLACK.filled())
                     + Text::new(name, (12, -18), font(14)),
             ))
-            .map_err(pe)?
-            .label(m.name.clone())
-            .legend(move |(x, y)| EmptyElement::at((x + 10, y)) + Polygon::new(symbol(k), BLACK.filled()));
+            .map_err(pe)?;
     }
     Ok(())
 }
@@ -361,8 +412,8 @@ pub fn finite_runs(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     runs
 }
 
-/// Draw one series in `color` and register its legend entry. Nothing is drawn (and no legend
-/// entry made) for a series without finite points.
+/// Draw one series in `color` (nothing for a series without finite points); its legend
+/// entry comes from [`series_entries`].
 pub fn draw_series<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     series: &super::Series,
@@ -374,43 +425,24 @@ where
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
 {
     use super::Style;
-    let runs = finite_runs(&series.points);
-    if runs.is_empty() {
-        return Ok(());
-    }
     let line = color.stroke_width(width);
-    let style = series.style;
-    let mut first = true;
-    for run in runs {
-        let anno = match style {
-            Style::Line | Style::LinePoints => chart.draw_series(LineSeries::new(run.clone(), line)).map_err(pe)?,
-            Style::Dashed => chart
-                .draw_series(DashedLineSeries::new(run.clone(), 8, 5, line))
-                .map_err(pe)?,
-            Style::Points => chart
-                .draw_series(run.iter().map(|&p| Circle::new(p, 4, color.filled())))
-                .map_err(pe)?,
-        };
-        if first {
-            // One element type for every style: two line pieces and a dot, the unused ones
-            // invisible.
-            let none = ShapeStyle::from(&TRANSPARENT);
-            let (left, gap, dot) = match style {
-                Style::Line => (line, line, none),
-                Style::Dashed => (line, none, none),
-                Style::Points => (none, none, color.filled()),
-                Style::LinePoints => (line, line, color.filled()),
-            };
-            anno.label(series.name.clone()).legend(move |(x, y)| {
-                EmptyElement::at((x, y))
-                    + PathElement::new(vec![(0, 0), (7, 0)], left)
-                    + PathElement::new(vec![(7, 0), (13, 0)], gap)
-                    + PathElement::new(vec![(13, 0), (20, 0)], left)
-                    + Circle::new((10, 0), 4, dot)
-            });
-            first = false;
+    for run in finite_runs(&series.points) {
+        match series.style {
+            Style::Line | Style::LinePoints => {
+                chart.draw_series(LineSeries::new(run.clone(), line)).map_err(pe)?;
+            }
+            Style::Dashed => {
+                chart
+                    .draw_series(DashedLineSeries::new(run.clone(), 8, 5, line))
+                    .map_err(pe)?;
+            }
+            Style::Points => {
+                chart
+                    .draw_series(run.iter().map(|&p| Circle::new(p, 4, color.filled())))
+                    .map_err(pe)?;
+            }
         }
-        if style == Style::LinePoints {
+        if series.style == Style::LinePoints {
             chart
                 .draw_series(run.iter().map(|&p| Circle::new(p, 3, color.filled())))
                 .map_err(pe)?;
@@ -419,68 +451,528 @@ where
     Ok(())
 }
 
-/// The legend corner that covers the fewest of `samples` (data coordinates) in a chart of
-/// ranges `x` and `y`: each corner is judged by the samples in its outer 40 % × 40 % box;
-/// ties go to upper right, upper left, lower right, lower left in that order.
-pub fn legend_corner(samples: impl Iterator<Item = (f64, f64)>, x: (f64, f64), y: (f64, f64)) -> SeriesLabelPosition {
-    let mut counts = [0usize; 4];
-    for (px, py) in samples.filter(finite) {
-        let u = (px - x.0) / (x.1 - x.0);
-        let v = (py - y.0) / (y.1 - y.0);
-        let right = u > 0.6;
-        let left = u < 0.4;
-        let upper = v > 0.6;
-        let lower = v < 0.4;
-        let k = match (upper, lower, right, left) {
-            (true, _, true, _) => 0,
-            (true, _, _, true) => 1,
-            (_, true, true, _) => 2,
-            (_, true, _, true) => 3,
-            _ => continue,
-        };
-        counts[k] += 1;
-    }
-    let best = (0..4).min_by_key(|&k| (counts[k], k)).unwrap_or(0);
-    [
-        SeriesLabelPosition::UpperRight,
-        SeriesLabelPosition::UpperLeft,
-        SeriesLabelPosition::LowerRight,
-        SeriesLabelPosition::LowerLeft,
-    ][best]
-        .clone()
-}
-
-/// Points along the segments of `points` (eight per segment, plus the ends), to judge where
-/// a line runs.
-pub fn line_samples(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
-    let mut out = Vec::new();
-    for run in finite_runs(points) {
-        out.push(run[0]);
-        for w in run.windows(2) {
-            out.extend((1..=8).map(|k| {
-                let t = f64::from(k) / 8.0;
-                (w[0].0 + t * (w[1].0 - w[0].0), w[0].1 + t * (w[1].1 - w[0].1))
-            }));
+/// The data boxes of series and markers for [`record_panel`]: points with their half-size,
+/// polylines with their half-width.
+pub fn series_boxes<'s>(
+    series: &'s [super::Series],
+    markers: &[super::Marker],
+    width: u32,
+) -> (Vec<PointBox>, Vec<LineBox<'s>>) {
+    use super::Style;
+    let mut points = Vec::new();
+    let mut lines = Vec::new();
+    for s in series {
+        match s.style {
+            Style::Points => points.extend(s.points.iter().map(|&p| (p, 4))),
+            Style::LinePoints => points.extend(s.points.iter().map(|&p| (p, 3))),
+            Style::Line | Style::Dashed => {}
+        }
+        if s.style != Style::Points {
+            lines.push((s.points.as_slice(), (width as i32 + 1) / 2));
         }
     }
-    out
+    points.extend(markers.iter().map(|m| (m.point, 8)));
+    (points, lines)
 }
 
-/// Draw the legend box of a chart at `position`.
-pub fn draw_legend<'a, DB: DrawingBackend + 'a, X, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    position: SeriesLabelPosition,
-) -> DrawResult
-where
+// ---------------------------------------------------------------------------------------
+// Legends: a strip between the title and the plot, so that a legend never covers data.
+
+/// What a legend entry shows before its name.
+#[derive(Debug, Clone, Copy)]
+pub enum Swatch {
+    /// A series in its style and colour, with its line width.
+    Series(super::Style, RGBColor, u32),
+    /// Marker symbol number `k` (black).
+    Marker(usize),
+    /// A filled bar in its colour.
+    Bar(RGBColor),
+}
+
+/// One entry of a legend.
+#[derive(Debug, Clone)]
+pub struct LegendEntry {
+    /// The text.
+    pub name: String,
+    /// Its symbol.
+    pub swatch: Swatch,
+}
+
+/// Entries of a chart's series (those with a finite point) and markers, in drawing order;
+/// `first_color` is the palette number of the first series.
+pub fn series_entries(
+    series: &[super::Series],
+    markers: &[super::Marker],
+    first_color: usize,
+    width: u32,
+) -> Vec<LegendEntry> {
+    let mut e: Vec<LegendEntry> = series
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.points.iter().any(finite))
+        .map(|(i, s)| LegendEntry {
+            name: s.name.clone(),
+            swatch: Swatch::Series(s.style, color(i + first_color), width),
+        })
+        .collect();
+    e.extend(
+        markers
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| finite(&m.point))
+            .map(|(k, m)| LegendEntry {
+                name: m.name.clone(),
+                swatch: Swatch::Marker(k),
+            }),
+    );
+    e
+}
+
+const LEGEND_FONT: u32 = 14;
+const LEGEND_ROW_PX: i32 = 20;
+const LEGEND_SWATCH_PX: i32 = 22;
+const LEGEND_GAP_PX: i32 = 18;
+
+/// The optional legend strip with its layout, and the area left for the plot.
+pub type LegendSplit<DB> = (Option<(DrawingArea<DB, Shift>, LegendLayout)>, DrawingArea<DB, Shift>);
+
+/// A data point and the half-size of its drawn symbol in pixels.
+pub type PointBox = ((f64, f64), i32);
+/// A polyline and its half-width in pixels.
+pub type LineBox<'s> = (&'s [(f64, f64)], i32);
+/// A data rectangle (bar, image) by two corners in data coordinates.
+pub type DataRect = ((f64, f64), (f64, f64));
+
+/// A legend laid out in rows: each entry's offset from the strip's top-left corner, and the
+/// strip's height.
+pub struct LegendLayout {
+    offsets: Vec<(i32, i32)>,
+    widths: Vec<i32>,
+    height: u32,
+}
+
+/// Split `area` into a legend strip at its top (entries flowing in rows from `left` px, the
+/// left edge of the plot area below it) and the rest. No strip without entries.
+pub fn split_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[LegendEntry],
+    left: i32,
+) -> std::result::Result<LegendSplit<DB>, String> {
+    if entries.is_empty() {
+        return Ok((None, area.clone()));
+    }
+    let (w, h) = area.dim_in_pixel();
+    let right = w as i32 - 12;
+    let (mut x, mut row) = (left, 0);
+    let mut offsets = Vec::with_capacity(entries.len());
+    let mut widths = Vec::with_capacity(entries.len());
+    for e in entries {
+        let (tw, _) = area.estimate_text_size(&e.name, &font(LEGEND_FONT)).map_err(pe)?;
+        let ew = LEGEND_SWATCH_PX + 6 + tw as i32;
+        if x > left && x + ew > right {
+            row += 1;
+            x = left;
+        }
+        offsets.push((x, 4 + row * LEGEND_ROW_PX));
+        widths.push(ew);
+        x += ew + LEGEND_GAP_PX;
+    }
+    let height = (8 + (row + 1) * LEGEND_ROW_PX) as u32;
+    if height + 64 > h {
+        return Err(format!(
+            "{} legend entries don't fit a chart {w} x {h} px high",
+            entries.len()
+        ));
+    }
+    let (strip, rest) = area.split_vertically(height);
+    Ok((
+        Some((
+            strip,
+            LegendLayout {
+                offsets,
+                widths,
+                height,
+            },
+        )),
+        rest,
+    ))
+}
+
+/// Draw the legend in its strip and record its box.
+pub fn draw_legend_strip<DB: DrawingBackend>(
+    strip: &DrawingArea<DB, Shift>,
+    layout: &LegendLayout,
+    entries: &[LegendEntry],
+) -> DrawResult {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    let style = font(LEGEND_FONT).pos(Pos::new(HPos::Left, VPos::Center));
+    for (e, &(x, y)) in entries.iter().zip(&layout.offsets) {
+        let cy = y + LEGEND_ROW_PX / 2;
+        match e.swatch {
+            Swatch::Series(s, c, width) => {
+                use super::Style;
+                let line = c.stroke_width(width);
+                match s {
+                    Style::Line | Style::LinePoints => {
+                        strip
+                            .draw(&PathElement::new(vec![(x, cy), (x + LEGEND_SWATCH_PX, cy)], line))
+                            .map_err(pe)?;
+                    }
+                    Style::Dashed => {
+                        for (a, b) in [(0, 8), (13, LEGEND_SWATCH_PX)] {
+                            strip
+                                .draw(&PathElement::new(vec![(x + a, cy), (x + b, cy)], line))
+                                .map_err(pe)?;
+                        }
+                    }
+                    Style::Points => {}
+                }
+                if matches!(s, Style::Points | Style::LinePoints) {
+                    strip
+                        .draw(&Circle::new((x + LEGEND_SWATCH_PX / 2, cy), 4, c.filled()))
+                        .map_err(pe)?;
+                }
+            }
+            Swatch::Marker(k) => {
+                let c = (x + LEGEND_SWATCH_PX / 2, cy);
+                let pts: Vec<(i32, i32)> = symbol(k).into_iter().map(|(a, b)| (c.0 + a, c.1 + b)).collect();
+                strip.draw(&Polygon::new(pts, BLACK.filled())).map_err(pe)?;
+            }
+            Swatch::Bar(c) => {
+                strip
+                    .draw(&Rectangle::new(
+                        [(x + 4, cy - 6), (x + LEGEND_SWATCH_PX - 4, cy + 6)],
+                        c.filled(),
+                    ))
+                    .map_err(pe)?;
+            }
+        }
+        strip
+            .draw(&Text::new(
+                e.name.clone(),
+                (x + LEGEND_SWATCH_PX + 6, cy),
+                style.clone(),
+            ))
+            .map_err(pe)?;
+    }
+    let base = strip.get_base_pixel();
+    let x0 = layout.offsets.iter().map(|o| o.0).min().unwrap_or(0);
+    let x1 = layout
+        .offsets
+        .iter()
+        .zip(&layout.widths)
+        .map(|(o, w)| o.0 + w)
+        .max()
+        .unwrap_or(0);
+    record_legend([base.0 + x0, base.1 + 2, base.0 + x1, base.1 + layout.height as i32 - 2]);
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// Layout records: where each panel put its legend and its data, in image pixels, so that
+// tests can check that no legend covers data (and that maps are drawn to equal scale).
+
+/// A rectangle in image pixels: x0, y0, x1, y1 (x right, y down, inclusive).
+pub type PxRect = [i32; 4];
+
+/// Where one panel (a chart, or one panel of a figure) drew its pieces.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PanelLayout {
+    /// `line`, `bar`, `heatmap` or `relief`.
+    pub kind: &'static str,
+    /// The panel's title.
+    pub title: String,
+    /// The plot area (inside the axes).
+    pub plot_area: PxRect,
+    /// The data range drawn over the plot area: x0, x1, y0, y1 in data units.
+    pub range: [f64; 4],
+    /// The legend box, if any.
+    pub legend: Option<PxRect>,
+    /// Boxes of the drawn data: points, samples along lines (every pixel), bars, images.
+    pub data: Vec<PxRect>,
+}
+
+thread_local! {
+    static RECORD: std::cell::RefCell<Option<Vec<PanelLayout>>> = const { std::cell::RefCell::new(None) };
+}
+
+fn recording() -> bool {
+    RECORD.with(|r| r.borrow().is_some())
+}
+
+fn record_legend(rect: PxRect) {
+    RECORD.with(|r| {
+        if let Some(v) = r.borrow_mut().as_mut() {
+            // The legend is drawn before its panel is recorded: it opens the next record.
+            v.push(PanelLayout {
+                legend: Some(rect),
+                ..PanelLayout::default()
+            });
+        }
+    });
+}
+
+/// Record a panel drawn on `chart`: its plot area, range and data boxes. `points` are data
+/// points with their half-size in pixels, `lines` polylines with their half-width, `rects`
+/// data rectangles (bars, images) in data coordinates.
+pub fn record_panel<DB: DrawingBackend, X, Y>(
+    chart: &ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    kind: &'static str,
+    title: &str,
+    points: &[PointBox],
+    lines: &[LineBox<'_>],
+    rects: &[DataRect],
+) where
     X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
 {
-    chart
-        .configure_series_labels()
-        .position(position)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK.mix(0.4))
-        .label_font(font(14))
-        .draw()
-        .map_err(pe)
+    if !recording() {
+        return;
+    }
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let area = [xs.start, ys.start, xs.end - 1, ys.end - 1];
+    let clip = |r: PxRect| -> Option<PxRect> {
+        let c = [
+            r[0].max(area[0]),
+            r[1].max(area[1]),
+            r[2].min(area[2]),
+            r[3].min(area[3]),
+        ];
+        (c[0] <= c[2] && c[1] <= c[3]).then_some(c)
+    };
+    let px = |p: &(f64, f64)| chart.backend_coord(p);
+    let mut data = Vec::new();
+    for (p, half) in points.iter().filter(|(p, _)| finite(p)) {
+        let (x, y) = px(p);
+        data.extend(clip([x - half, y - half, x + half, y + half]));
+    }
+    for (line, half) in lines {
+        for run in finite_runs(line) {
+            for w in run.windows(2) {
+                let (a, b) = (px(&w[0]), px(&w[1]));
+                let n = (a.0 - b.0).abs().max((a.1 - b.1).abs()).max(1);
+                for k in 0..=n {
+                    let t = f64::from(k) / f64::from(n);
+                    let x = a.0 + (t * f64::from(b.0 - a.0)).round() as i32;
+                    let y = a.1 + (t * f64::from(b.1 - a.1)).round() as i32;
+                    data.extend(clip([x - half, y - half, x + half, y + half]));
+                }
+            }
+            if run.len() == 1 {
+                let (x, y) = px(&run[0]);
+                data.extend(clip([x - half, y - half, x + half, y + half]));
+            }
+        }
+    }
+    for (a, b) in rects {
+        let (p, q) = (px(a), px(b));
+        data.extend(clip([p.0.min(q.0), p.1.min(q.1), p.0.max(q.0), p.1.max(q.1)]));
+    }
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    let (x0, x1, y0, y1) = (xr.start, xr.end, yr.start, yr.end);
+    RECORD.with(|r| {
+        if let Some(v) = r.borrow_mut().as_mut() {
+            let panel = PanelLayout {
+                kind,
+                title: title.to_string(),
+                plot_area: area,
+                range: [x0, x1, y0, y1],
+                legend: None,
+                data,
+            };
+            // Complete the record the panel's legend opened, if any.
+            match v.last_mut() {
+                Some(last) if last.kind.is_empty() => {
+                    let legend = last.legend;
+                    *last = PanelLayout { legend, ..panel };
+                }
+                _ => v.push(panel),
+            }
+        }
+    });
+}
+
+/// Run `f` with layout recording on and return what the charts drawn in it recorded.
+pub fn with_recording<T>(f: impl FnOnce() -> T) -> (T, Vec<PanelLayout>) {
+    let previous = RECORD.with(|r| r.replace(Some(Vec::new())));
+    let out = f();
+    let panels = RECORD.with(|r| r.replace(previous)).unwrap_or_default();
+    (out, panels)
+}
+
+/// The environment variable that makes every saved or inlined chart append its layout, as
+/// one JSON line, to the file it names (for the legend tests of the command line).
+pub const LAYOUT_ENV: &str = "ROVER_MDO_PLOT_LAYOUT";
+
+/// Append the layout of a chart written to `file` to the file named by [`LAYOUT_ENV`].
+fn dump_layout(file: &Path, size: (u32, u32), panels: &[PanelLayout]) {
+    use std::io::Write;
+    static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+    let Some(target) = std::env::var_os(LAYOUT_ENV) else {
+        return;
+    };
+    let panels: Vec<serde_json::Value> = panels
+        .iter()
+        .map(|p| {
+            serde_json::json!({
+                "kind": p.kind,
+                "title": p.title,
+                "plot_area": p.plot_area,
+                "range": p.range,
+                "legend": p.legend,
+                "data": p.data,
+            })
+        })
+        .collect();
+    let line = serde_json::json!({ "file": file.display().to_string(), "size": [size.0, size.1], "panels": panels });
+    let _guard = LOCK.lock();
+    if let Ok(mut f) = std::fs::OpenOptions::new().create(true).append(true).open(target) {
+        let _ = writeln!(f, "{line}");
+    }
+}
+
+/// Whether layouts are dumped (the environment variable is set).
+fn dumping() -> bool {
+    std::env::var_os(LAYOUT_ENV).is_some()
+}
+
+// ---------------------------------------------------------------------------------------
+// PNG text: plotters 0.3.7 places each glyph's ink box at the pen position, dropping the
+// glyph's left side bearing, so narrow glyphs with wide bearings shift left ("20: 24: 00").
+// This backend draws text with the bearing applied and delegates everything else.
+
+/// The bitmap backend with correct glyph placement.
+pub struct PngBackend<'a>(pub BitMapBackend<'a>);
+
+impl<'a> DrawingBackend for PngBackend<'a> {
+    type ErrorType = <BitMapBackend<'a> as DrawingBackend>::ErrorType;
+
+    fn get_size(&self) -> (u32, u32) {
+        self.0.get_size()
+    }
+    fn ensure_prepared(&mut self) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.ensure_prepared()
+    }
+    fn present(&mut self) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.present()
+    }
+    fn draw_pixel(
+        &mut self,
+        point: BackendCoord,
+        color: BackendColor,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_pixel(point, color)
+    }
+    fn draw_line<S: plotters_backend::BackendStyle>(
+        &mut self,
+        from: BackendCoord,
+        to: BackendCoord,
+        style: &S,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_line(from, to, style)
+    }
+    fn draw_rect<S: plotters_backend::BackendStyle>(
+        &mut self,
+        upper_left: BackendCoord,
+        bottom_right: BackendCoord,
+        style: &S,
+        fill: bool,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_rect(upper_left, bottom_right, style, fill)
+    }
+    fn draw_path<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        style: &S,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_path(path, style)
+    }
+    fn draw_circle<S: plotters_backend::BackendStyle>(
+        &mut self,
+        center: BackendCoord,
+        radius: u32,
+        style: &S,
+        fill: bool,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.draw_circle(center, radius, style, fill)
+    }
+    fn fill_polygon<S: plotters_backend::BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        style: &S,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.fill_polygon(vert, style)
+    }
+    fn blit_bitmap(
+        &mut self,
+        pos: BackendCoord,
+        (iw, ih): (u32, u32),
+        src: &[u8],
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        self.0.blit_bitmap(pos, (iw, ih), src)
+    }
+
+    /// The default text drawing of plotters-backend, with the glyphs of the embedded font
+    /// rasterized at pen position + left side bearing.
+    fn draw_text<TStyle: plotters_backend::BackendTextStyle>(
+        &mut self,
+        text: &str,
+        style: &TStyle,
+        pos: BackendCoord,
+    ) -> std::result::Result<(), DrawingErrorKind<Self::ErrorType>> {
+        use ab_glyph::{Font, ScaleFont};
+        use plotters_backend::text_anchor::{HPos, VPos};
+        let color = style.color();
+        if color.alpha == 0.0 {
+            return Ok(());
+        }
+        let ((min_x, min_y), (max_x, max_y)) = style
+            .layout_box(text)
+            .map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?;
+        let (width, height) = (max_x - min_x, max_y - min_y);
+        let dx = match style.anchor().h_pos {
+            HPos::Left => 0,
+            HPos::Right => -width,
+            HPos::Center => -width / 2,
+        };
+        let dy = match style.anchor().v_pos {
+            VPos::Top => 0,
+            VPos::Center => -height / 2,
+            VPos::Bottom => -height,
+        };
+        let trans = style.transform();
+        let (w, h) = self.get_size();
+        let face = ab_glyph::FontRef::try_from_slice(FONT).map_err(|e| DrawingErrorKind::FontError(Box::new(e)))?;
+        let size = style.size() as f32;
+        let font = face.as_scaled(size);
+        let mut pen = 0f32;
+        let mut prev = None;
+        for c in text.chars() {
+            let id = font.glyph_id(c);
+            if let Some(p) = prev {
+                pen += font.kern(p, id);
+            }
+            prev = Some(id);
+            if let Some(outline) = font.outline_glyph(font.scaled_glyph(c)) {
+                let bounds = outline.px_bounds();
+                let x_shift = (pen + bounds.min.x).round() as i32;
+                let y_shift = (size / 2.0 + bounds.min.y) as i32;
+                let mut pixels = Vec::new();
+                outline.draw(|x, y, a| pixels.push((x as i32 + x_shift, y as i32 + y_shift, a)));
+                for (x, y, a) in pixels {
+                    let (x, y) = trans.transform(x + dx - min_x, y + dy - min_y);
+                    let (x, y) = (pos.0 + x, pos.1 + y);
+                    if x >= 0 && x < w as i32 && y >= 0 && y < h as i32 {
+                        let c = BackendColor {
+                            alpha: color.alpha * f64::from(a),
+                            rgb: color.rgb,
+                        };
+                        self.0.draw_pixel((x, y), c)?;
+                    }
+                }
+            }
+            pen += font.h_advance(id);
+        }
+        Ok(())
+    }
 }

@@ -45,9 +45,13 @@ impl LineChart {
         };
         let (w, _) = area.dim_in_pixel();
         let title_size = if w < 600 { 18 } else { 22 };
-        let mut chart = ChartBuilder::on(area)
-            .caption(&self.title, font(title_size))
+        let body = common::titled(area, &self.title, title_size)?;
+        // The legend in a strip above the plot area, never over the data.
+        let entries = common::series_entries(&self.series, &self.markers, 0, 2);
+        let (legend, plot) = common::split_legend(&body, &entries, 12 + 70)?;
+        let mut chart = ChartBuilder::on(&plot)
             .margin(12)
+            .margin_top(if legend.is_some() { 4 } else { 12 })
             .x_label_area_size(48)
             .y_label_area_size(70)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
@@ -67,13 +71,11 @@ impl LineChart {
             common::draw_series(&mut chart, s, common::color(i), 2)?;
         }
         common::draw_markers(&mut chart, &self.markers)?;
-        let labelled =
-            self.series.iter().any(|s| s.points.iter().any(finite)) || self.markers.iter().any(|m| finite(&m.point));
-        if labelled {
-            let samples = self.series.iter().flat_map(|s| common::line_samples(&s.points));
-            let marks = self.markers.iter().map(|m| m.point);
-            common::draw_legend(&mut chart, common::legend_corner(samples.chain(marks), xr, yr))?;
+        if let Some((strip, layout)) = &legend {
+            common::draw_legend_strip(strip, layout, &entries)?;
         }
+        let (points, lines) = common::series_boxes(&self.series, &self.markers, 2);
+        common::record_panel(&chart, "line", &self.title, &points, &lines, &[]);
         Ok(())
     }
 }

@@ -12,7 +12,7 @@
 //!
 //! | type | what it draws |
 //! | --- | --- |
-//! | [`LineChart`] | [`Series`] (line, dashed line, points, line + points) in palette colours, a legend, optional highlighted [`Marker`]s ("initial design", "chosen design"); Pareto fronts are a `LineChart` with [`Style::Points`] |
+//! | [`LineChart`] | [`Series`] (line, dashed line, points, line + points) in palette colours, a legend above the plot area, optional highlighted [`Marker`]s ("initial design", "chosen design"); Pareto fronts are a `LineChart` with [`Style::Points`] |
 //! | [`Figure`] | several `LineChart`s as panels of a grid in one file (e.g. DP/W, sinkage and torque against slip) |
 //! | [`Heatmap`] | `z[row][col]` on cell centres `x[col]`, `y[row]`, with a colour bar |
 //! | [`BarChart`] | grouped bars (one group per legend entry, one bar per category) |
@@ -32,12 +32,19 @@
 //! non-increasing grid coordinates, an explicit range with `min >= max`) are errors naming the
 //! field. Nothing here panics on bad data.
 //!
+//! Legends sit in a strip between the title and the plot area, so that no legend covers data;
+//! [`layout`] gives, for tests, where each panel put its legend box and its data (points,
+//! lines, bars, images) in pixels, and with the environment variable `ROVER_MDO_PLOT_LAYOUT`
+//! set every saved or inlined chart appends that layout as one JSON line to the file it names.
+//!
 //! Text is drawn with DejaVu Sans, embedded in the binary (`assets/DejaVuSans.ttf`, Bitstream
 //! Vera licence in `assets/DejaVuSans-LICENSE.txt`). SVG files carry the text as `<text>`
 //! elements with `font-family="sans-serif"`, so a viewer uses its own sans-serif font.
 
 mod bar;
 mod common;
+
+pub use common::{LAYOUT_ENV, PanelLayout, PxRect};
 mod line;
 mod raster;
 #[cfg(test)]
@@ -242,6 +249,9 @@ pub struct Heatmap {
     pub z: Vec<Vec<f64>>,
     /// Fixed colour range; `None`: the range of the finite values.
     pub z_range: Option<(f64, f64)>,
+    /// One label per column, written under its centre in place of numeric ticks ("Jan",
+    /// "Feb", …); empty: numeric ticks.
+    pub x_tick_labels: Vec<String>,
     /// Image size in pixels.
     pub size: (u32, u32),
 }
@@ -257,6 +267,7 @@ impl Default for Heatmap {
             y: Vec::new(),
             z: Vec::new(),
             z_range: None,
+            x_tick_labels: Vec::new(),
             size: DEFAULT_SIZE,
         }
     }
@@ -293,7 +304,9 @@ impl Default for BarChart {
 /// A height grid as a shaded-relief image (elevation colours darkened by a hill shade lit
 /// from the north-west, 45° above the horizon) with an elevation colour bar, overlaid
 /// trajectories and markers. `x`, `y` and `z` should be in the same length unit (metres) for
-/// the shading to follow the true slopes. Equal axis scales are not enforced.
+/// the shading to follow the true slopes. The map is drawn to equal scale on both axes (the
+/// plot area takes the map's aspect, centred in the image); its legend sits in a strip above
+/// it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReliefMap {
     /// Caption above the map.
@@ -369,6 +382,12 @@ macro_rules! chart_methods {
 }
 
 chart_methods!(LineChart, Figure, Heatmap, BarChart, ReliefMap);
+
+/// The panels of `chart` as drawn: plot areas, data ranges, legend boxes and data boxes in
+/// image pixels (rendered to SVG and discarded).
+pub fn layout<C: Chart>(chart: &C) -> Result<Vec<PanelLayout>> {
+    common::layout(chart)
+}
 
 /// The error for a chart that cannot be drawn.
 fn plot_error(path: &Path, message: impl Into<String>) -> IoError {

@@ -54,32 +54,37 @@ fn draw_cells<DB: DrawingBackend>(
     Ok(())
 }
 
-/// A chart over the cell edges of `x`, `y`, with its mesh drawn.
+/// A chart over the cell edges of `x`, `y`, with its mesh drawn; with `x_ticks` the x axis
+/// has no numeric labels (the caller writes its own).
 fn grid_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
-    title: &str,
     (x_label, y_label): (&str, &str),
     ex: &[f64],
     ey: &[f64],
+    x_ticks: bool,
 ) -> std::result::Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, String> {
     let mut chart = ChartBuilder::on(area)
-        .caption(title, font(22))
         .margin(12)
         .x_label_area_size(48)
         .y_label_area_size(70)
         .build_cartesian_2d(ex[0]..ex[ex.len() - 1], ey[0]..ey[ey.len() - 1])
         .map_err(pe)?;
-    chart
-        .configure_mesh()
-        .disable_mesh()
+    let mut mesh = chart.configure_mesh();
+    mesh.disable_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
         .label_style(font(13))
-        .axis_desc_style(font(15))
-        .draw()
-        .map_err(pe)?;
+        .axis_desc_style(font(15));
+    if x_ticks {
+        mesh.x_labels(0);
+    }
+    mesh.draw().map_err(pe)?;
     Ok(chart)
 }
+
+/// Pixels around a grid chart's plot area: left (margin and y labels), right, top, bottom
+/// (x labels and margin).
+const GRID_MARGIN_PX: (u32, u32, u32, u32) = (12 + 70, 12, 12, 48 + 12);
 
 impl Heatmap {
     fn z_limits(&self) -> Option<(f64, f64)> {
@@ -97,6 +102,13 @@ impl Draw for Heatmap {
         check_axis("x", &self.x, 1)?;
         check_axis("y", &self.y, 1)?;
         check_grid(&self.z, self.x.len(), self.y.len())?;
+        if !self.x_tick_labels.is_empty() && self.x_tick_labels.len() != self.x.len() {
+            return Err(format!(
+                "x_tick_labels has {} labels but x has {} values",
+                self.x_tick_labels.len(),
+                self.x.len()
+            ));
+        }
         check_range("z_range", self.z_range)?;
         if self.z_limits().is_none() {
             return Err(format!("heatmap `{}` has no finite z value", self.title));
@@ -107,14 +119,34 @@ impl Draw for Heatmap {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
         let (lo, hi) = self.z_limits().ok_or("no finite z value")?;
         let (lo, hi) = if hi > lo { (lo, hi) } else { common::padded(lo, hi) };
-        let main = common::colorbar(area, &self.colorbar_label, (lo, hi), |v| common::viridis(v, lo, hi))?;
+        let body = common::titled(area, &self.title, 22)?;
+        let main = common::colorbar(&body, &self.colorbar_label, (lo, hi), |v| common::viridis(v, lo, hi))?;
         let ex = common::cell_edges(&self.x);
         let ey = common::cell_edges(&self.y);
-        let mut chart = grid_chart(&main, &self.title, (&self.x_label, &self.y_label), &ex, &ey)?;
+        let ticks = !self.x_tick_labels.is_empty();
+        let mut chart = grid_chart(&main, (&self.x_label, &self.y_label), &ex, &ey, ticks)?;
         draw_cells(&mut chart, &ex, &ey, |i, j| {
             let v = self.z[i][j];
             v.is_finite().then(|| common::viridis(v, lo, hi))
-        })
+        })?;
+        if ticks {
+            // One label under each column centre ("Jan", "Feb", … or 1, 2, …).
+            use plotters::style::text_anchor::{HPos, Pos, VPos};
+            let base = main.get_base_pixel();
+            let style = font(13).pos(Pos::new(HPos::Center, VPos::Top));
+            for (&x, label) in self.x.iter().zip(&self.x_tick_labels) {
+                let (px, py) = chart.backend_coord(&(x, ey[0]));
+                main.draw(&Text::new(
+                    label.as_str(),
+                    (px - base.0, py - base.1 + 6),
+                    style.clone(),
+                ))
+                .map_err(pe)?;
+            }
+        }
+        let image = [((ex[0], ey[0]), (ex[ex.len() - 1], ey[ey.len() - 1]))];
+        common::record_panel(&chart, "heatmap", &self.title, &[], &[], &image);
+        Ok(())
     }
 }
 
@@ -190,10 +222,30 @@ impl Draw for ReliefMap {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> DrawResult {
         let (lo, hi) = self.z_limits().ok_or("no finite height")?;
         let (lo, hi) = if hi > lo { (lo, hi) } else { common::padded(lo, hi) };
-        let main = common::colorbar(area, &self.colorbar_label, (lo, hi), |v| tint(v, lo, hi))?;
+        let body = common::titled(area, &self.title, 22)?;
+        // The legend in a strip above the map, never over it.
+        let entries = common::series_entries(&self.paths, &self.markers, 1, 3);
+        let (legend, body) = common::split_legend(&body, &entries, GRID_MARGIN_PX.0 as i32)?;
+        let main = common::colorbar(&body, &self.colorbar_label, (lo, hi), |v| tint(v, lo, hi))?;
         let ex = common::cell_edges(&self.x);
         let ey = common::cell_edges(&self.y);
-        let mut chart = grid_chart(&main, &self.title, (&self.x_label, &self.y_label), &ex, &ey)?;
+        // Equal scales: a metre is as long across as up, the plot area shrunk and centred to
+        // the map's aspect.
+        let (mw, mh) = main.dim_in_pixel();
+        let (l, r, t, b) = GRID_MARGIN_PX;
+        let (pw, ph) = (f64::from(mw) - f64::from(l + r), f64::from(mh) - f64::from(t + b));
+        let (lx, ly) = (ex[ex.len() - 1] - ex[0], ey[ey.len() - 1] - ey[0]);
+        if pw < 16.0 || ph < 16.0 {
+            return Err(format!(
+                "relief map `{}`: {mw} x {mh} px leaves no room for the map",
+                self.title
+            ));
+        }
+        let scale = (pw / lx).min(ph / ly);
+        let w2 = (scale * lx).round().max(1.0) as u32 + l + r;
+        let h2 = (scale * ly).round().max(1.0) as u32 + t + b;
+        let main = main.shrink(((mw - w2.min(mw)) / 2, (mh - h2.min(mh)) / 2), (w2.min(mw), h2.min(mh)));
+        let mut chart = grid_chart(&main, (&self.x_label, &self.y_label), &ex, &ey, false)?;
         draw_cells(&mut chart, &ex, &ey, |i, j| {
             let v = self.z[i][j];
             if !v.is_finite() {
@@ -209,14 +261,12 @@ impl Draw for ReliefMap {
             common::draw_series(&mut chart, path, common::color(k + 1), 3)?;
         }
         common::draw_markers(&mut chart, &self.markers)?;
-        let labelled = self.paths.iter().any(|s| s.points.iter().any(common::finite))
-            || self.markers.iter().any(|m| common::finite(&m.point));
-        if labelled {
-            let samples = self.paths.iter().flat_map(|s| common::line_samples(&s.points));
-            let marks = self.markers.iter().map(|m| m.point);
-            let (xr, yr) = ((ex[0], ex[ex.len() - 1]), (ey[0], ey[ey.len() - 1]));
-            common::draw_legend(&mut chart, common::legend_corner(samples.chain(marks), xr, yr))?;
+        if let Some((strip, layout)) = &legend {
+            common::draw_legend_strip(strip, layout, &entries)?;
         }
+        let (points, lines) = common::series_boxes(&self.paths, &self.markers, 3);
+        let image = [((ex[0], ey[0]), (ex[ex.len() - 1], ey[ey.len() - 1]))];
+        common::record_panel(&chart, "relief", &self.title, &points, &lines, &image);
         Ok(())
     }
 }

@@ -362,22 +362,179 @@ fn output_directory_is_created() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Whether two pixel boxes share a pixel.
+fn overlap(a: &PxRect, b: &PxRect) -> bool {
+    a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3]
+}
+
+/// Every panel's legend box inside the image and over none of its data boxes; returns the
+/// number of legends checked.
+pub(crate) fn assert_legends_clear(what: &str, size: (u32, u32), panels: &[PanelLayout]) -> usize {
+    let mut legends = 0;
+    for p in panels {
+        assert!(!p.kind.is_empty(), "{what}: a legend without its panel");
+        assert!(!p.data.is_empty(), "{what}: panel `{}` recorded no data", p.title);
+        if let Some(l) = &p.legend {
+            legends += 1;
+            assert!(
+                l[0] >= 0 && l[1] >= 0 && l[2] < size.0 as i32 && l[3] < size.1 as i32,
+                "{what}: legend {l:?} of `{}` leaves the {size:?} image",
+                p.title
+            );
+            if let Some(d) = p.data.iter().find(|d| overlap(l, d)) {
+                panic!("{what}: the legend {l:?} of `{}` covers data at {d:?}", p.title);
+            }
+        }
+    }
+    legends
+}
+
+/// Data everywhere: a chart whose series fill every corner of the plot (the case where no
+/// corner of the plot is free for a legend) and one of every other kind.
 #[test]
-fn legend_goes_to_the_emptiest_corner() {
-    use plotters::chart::SeriesLabelPosition as P;
-    let rising = common::line_samples(&[(0.0, 0.0), (1.0, 1.0)]);
-    // The diagonal crosses the upper-right and lower-left boxes: the legend goes upper left.
-    assert!(matches!(
-        common::legend_corner(rising.into_iter(), (0.0, 1.0), (0.0, 1.0)),
-        P::UpperLeft
-    ));
-    let top = common::line_samples(&[(0.0, 0.9), (1.0, 0.9)]);
-    assert!(matches!(
-        common::legend_corner(top.into_iter(), (0.0, 1.0), (0.0, 1.0)),
-        P::LowerRight
-    ));
-    assert!(matches!(
-        common::legend_corner(std::iter::empty(), (0.0, 1.0), (0.0, 1.0)),
-        P::UpperRight
-    ));
+fn no_legend_covers_data_in_any_chart_type() {
+    let everywhere: Vec<(f64, f64)> = (0..400).map(|k| ((k % 20) as f64, (k / 20) as f64)).collect();
+    let crowded = LineChart::new("Points everywhere", "x", "y")
+        .with_series(Series::new("grid", everywhere, Style::Points))
+        .with_series(Series::new("diagonal", vec![(0.0, 0.0), (19.0, 19.0)], Style::Line))
+        .with_series(Series::new(
+            "anti-diagonal",
+            vec![(0.0, 19.0), (19.0, 0.0)],
+            Style::Dashed,
+        ))
+        .with_marker(Marker::new("corner", (19.0, 19.0)));
+    let figure = Figure::new(
+        "Panels",
+        2,
+        vec![slip_chart("left"), crowded.clone(), slip_chart("third")],
+    );
+    let tall_bars = BarChart {
+        groups: vec![
+            ("initial".into(), vec![120.0, 118.0, 119.0]),
+            ("optimised".into(), vec![121.0, 117.0, 120.0]),
+            ("a third, with a long name".into(), vec![119.0, 120.0, 118.0]),
+        ],
+        ..bars()
+    };
+    let mut checked = 0;
+    let size = crowded.size;
+    checked += assert_legends_clear("line", size, &layout(&crowded).unwrap());
+    checked += assert_legends_clear("figure", figure.size(), &layout(&figure).unwrap());
+    checked += assert_legends_clear("bars", size, &layout(&tall_bars).unwrap());
+    checked += assert_legends_clear("relief", size, &layout(&crater_dem(41)).unwrap());
+    assert_legends_clear("heatmap", size, &layout(&heatmap()).unwrap());
+    assert_eq!(checked, 6, "every chart with names has its legend");
+}
+
+/// Many long names wrap onto several rows, all above the plot.
+#[test]
+fn a_long_legend_wraps_and_stays_off_the_data() {
+    let mut chart = LineChart::new("Many series", "x", "y");
+    for k in 0..9 {
+        chart.series.push(Series::new(
+            format!("series number {k} with a long name"),
+            vec![(0.0, k as f64), (1.0, k as f64 + 1.0)],
+            Style::Line,
+        ));
+    }
+    let panels = layout(&chart).unwrap();
+    assert_legends_clear("long legend", chart.size, &panels);
+    let l = panels[0].legend.unwrap();
+    assert!(l[3] - l[1] > 40, "nine long names need more than one row: {l:?}");
+    assert!(l[3] < panels[0].plot_area[1], "the legend sits above the plot area");
+}
+
+/// A 30 m × 4 m map in a squarish image: a metre is as many pixels across as up.
+#[test]
+fn relief_maps_are_drawn_to_equal_scale() {
+    for (nx, ny, dx) in [(61, 9, 0.5), (9, 61, 0.5), (41, 41, 0.5)] {
+        let x: Vec<f64> = (0..nx).map(|k| k as f64 * dx).collect();
+        let y: Vec<f64> = (0..ny).map(|k| k as f64 * dx).collect();
+        let z = y
+            .iter()
+            .map(|&b| x.iter().map(|&a| 0.01 * (a + b).sin()).collect())
+            .collect();
+        let map = ReliefMap {
+            title: "map".into(),
+            x,
+            y,
+            z,
+            ..ReliefMap::default()
+        };
+        let p = &layout(&map).unwrap()[0];
+        let a = p.plot_area;
+        let (w, h) = (f64::from(a[2] - a[0] + 1), f64::from(a[3] - a[1] + 1));
+        let (sx, sy) = (w / (p.range[1] - p.range[0]), h / (p.range[3] - p.range[2]));
+        assert!(
+            (sx - sy).abs() <= 2.0 / (p.range[1] - p.range[0]).min(p.range[3] - p.range[2]),
+            "{nx}×{ny}: {sx} px/m across, {sy} px/m up"
+        );
+    }
+}
+
+#[test]
+fn heatmap_tick_labels_replace_the_numeric_ticks() {
+    let months: Vec<f64> = (1..=12).map(f64::from).collect();
+    let map = Heatmap {
+        title: "map".into(),
+        x: months.clone(),
+        y: vec![-60.0, 60.0],
+        z: vec![
+            months.iter().map(|m| 100.0 * m).collect(),
+            months.iter().map(|m| 50.0 * m).collect(),
+        ],
+        x_tick_labels: [
+            "Jan", "Feb", "Mar", "Apr", "May", "Jun", "Jul", "Aug", "Sep", "Oct", "Nov", "Dec",
+        ]
+        .map(String::from)
+        .to_vec(),
+        ..Heatmap::default()
+    };
+    let svg = map.to_svg().unwrap();
+    // The text of an SVG <text> element sits on a line of its own.
+    let texts: Vec<&str> = svg.lines().map(str::trim).collect();
+    for m in ["Jan", "Jun", "Dec"] {
+        assert!(texts.contains(&m), "no {m} label");
+    }
+    for n in ["2", "2.0", "4.0", "6.0", "10.0"] {
+        assert!(!texts.contains(&n), "a numeric month tick {n} is left");
+    }
+    let bad = Heatmap {
+        x_tick_labels: vec!["Jan".into()],
+        ..map
+    };
+    assert!(message(bad.to_svg().unwrap_err()).contains("x_tick_labels has 1 labels"));
+}
+
+/// plotters 0.3.7 dropped each glyph's left side bearing in bitmaps, so a colon sat against
+/// the digit before it: "20: 24". The PNG backend keeps the bearing: the gaps either side of
+/// the colon in "0:0" are equal to a pixel.
+#[test]
+fn png_text_keeps_the_left_side_bearing_of_colons() {
+    use plotters::prelude::IntoDrawingArea;
+    common::ensure_font().unwrap();
+    let (w, h) = (200u32, 80u32);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root =
+            common::PngBackend(plotters::prelude::BitMapBackend::with_buffer(&mut buf, (w, h))).into_drawing_area();
+        root.draw(&plotters::prelude::Text::new("0:0", (20, 20), common::font(40)))
+            .unwrap();
+        root.present().unwrap();
+    }
+    let inked: Vec<bool> = (0..w as usize)
+        .map(|x| (0..h as usize).any(|y| buf[(y * w as usize + x) * 3] < 128))
+        .collect();
+    // Runs of inked and blank columns: digit, gap, colon, gap, digit.
+    let mut runs: Vec<(bool, usize)> = Vec::new();
+    for &c in &inked {
+        match runs.last_mut() {
+            Some((v, n)) if *v == c => *n += 1,
+            _ => runs.push((c, 1)),
+        }
+    }
+    let ink: Vec<usize> = runs.iter().enumerate().filter(|(_, r)| r.0).map(|(i, _)| i).collect();
+    assert_eq!(ink.len(), 3, "three glyphs: {runs:?}");
+    let (gap1, gap2) = (runs[ink[0] + 1].1, runs[ink[1] + 1].1);
+    assert!(gap1.abs_diff(gap2) <= 1, "gaps beside the colon: {gap1} and {gap2} px");
 }
