@@ -1,0 +1,146 @@
+//! Every file of `examples/` run as its header comment says, with short durations (and
+//! `--quick` for the study), from the repository root: the examples must keep working.
+
+mod common;
+
+use common::{run_at_root, scratch_dir, stderr, stdout};
+use std::path::Path;
+
+fn ok(args: &[&str]) -> String {
+    let o = run_at_root(args);
+    assert!(o.status.success(), "rover-mdo {}: {}", args.join(" "), stderr(&o));
+    stdout(&o)
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+#[test]
+fn example_study_runs_quick() {
+    let d = scratch_dir("study");
+    ok(&[
+        "study",
+        "examples/study.toml",
+        "--quick",
+        "--quiet",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    let s = json(&d.join("summary.json"));
+    assert!(d.join("report.html").exists());
+    // The example's knee rule chose a design on a three-objective front, within its sinkage limit.
+    let chosen = &s["chosen"];
+    assert!(chosen["radius_m"].as_f64().is_some(), "no chosen design: {s}");
+    assert!(chosen["max_sinkage_m"].as_f64().unwrap() <= 0.01);
+    assert!(chosen["wheel_mass_kg"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn example_scenario_runs() {
+    let d = scratch_dir("scenario");
+    ok(&[
+        "simulate",
+        "examples/scenario.toml",
+        "--duration-s",
+        "10",
+        "--out",
+        d.to_str().unwrap(),
+        "--plot",
+    ]);
+    let s = json(&d.join("summary.json"));
+    assert_eq!(s["scenario"], "side-2.2");
+    for f in ["timeseries.csv", "trajectory.svg", "trajectory-series.svg"] {
+        assert!(d.join(f).exists(), "{f}");
+    }
+}
+
+#[test]
+fn example_dem_scenario_runs() {
+    let d = scratch_dir("wavy");
+    ok(&[
+        "simulate",
+        "examples/wavy.toml",
+        "--duration-s",
+        "10",
+        "--out",
+        d.to_str().unwrap(),
+    ]);
+    assert!(json(&d.join("summary.json"))["distance_m"].as_f64().unwrap() > 0.3);
+}
+
+#[test]
+fn example_dem_drives_from_the_command_line() {
+    let d = scratch_dir("dem");
+    let csv = d.join("run.csv");
+    ok(&[
+        "sim",
+        "--dem",
+        "examples/wavy.asc",
+        "--speed",
+        "--duration-s",
+        "5",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(std::fs::read_to_string(&csv).unwrap().lines().count() > 2);
+}
+
+#[test]
+fn example_rover_file_is_the_reference_rover() {
+    let d = scratch_dir("rover");
+    let (a, b) = (d.join("file.json"), d.join("default.json"));
+    ok(&[
+        "sim",
+        "--rover-file",
+        "examples/rover.toml",
+        "--duration-s",
+        "5",
+        "--summary-json",
+        a.to_str().unwrap(),
+    ]);
+    ok(&["sim", "--duration-s", "5", "--summary-json", b.to_str().unwrap()]);
+    // The file states the built-in reference rover: the same run to the last bit.
+    for key in ["distance_m", "sinkage_max_m", "power_used_mean_w"] {
+        assert_eq!(json(&a)[key], json(&b)[key], "{key}");
+    }
+}
+
+#[test]
+fn example_wheel_file_runs() {
+    let out = ok(&[
+        "wheel",
+        "--wheel-file",
+        "examples/wheel.toml",
+        "--soil",
+        "kls1",
+        "--format",
+        "json",
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["load_n"], 48.0);
+    assert_eq!(v["slip"], 0.5);
+    assert_eq!(v["status"], "ok");
+    assert!(v["sinkage_m"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn example_soil_file_is_the_lunar_nominal_preset() {
+    let args = |soil: &[&str]| {
+        let mut a = vec![
+            "wheel", "--radius", "0.06", "--width", "0.10", "--load", "48", "--slip", "0.2", "--format", "json",
+        ];
+        a.extend_from_slice(soil);
+        let v: serde_json::Value = serde_json::from_str(&ok(&a)).unwrap();
+        (
+            v["sinkage_m"].clone(),
+            v["drawbar_pull_n"].clone(),
+            v["torque_nm"].clone(),
+        )
+    };
+    // The file says it holds the lunar-nominal preset: the same forces.
+    assert_eq!(
+        args(&["--soil-file", "examples/soil.toml"]),
+        args(&["--soil", "lunar-nominal"])
+    );
+}
