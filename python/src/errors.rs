@@ -37,13 +37,13 @@ pub fn one_line(e: &(dyn std::error::Error + 'static)) -> String {
         }
         src = c.source();
     }
-    line
+    rover_io::error::sanitize_line(&line)
 }
 
 fn physics_kind(e: &PhysicsError, msg: String) -> PyErr {
     match e {
         PhysicsError::Buried { .. } => BuriedError::new_err(msg),
-        PhysicsError::NoConvergence { .. } => ConvergenceError::new_err(msg),
+        PhysicsError::NoConvergence { .. } | PhysicsError::NonFinite { .. } => ConvergenceError::new_err(msg),
         _ => PyValueError::new_err(msg),
     }
 }

@@ -695,6 +695,7 @@ fn run_study(inner: &Inner, out: &Path, given: Option<Nsga2State>, threads: usiz
         testbed,
         timings_s: timings,
         threads,
+        run_id: rover_io::run::new_run_id(),
     };
     write_outputs(out, &outputs, opt_wall).map_err(errors::io)?;
     Ok(summary_json(&outputs))

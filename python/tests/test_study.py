@@ -88,7 +88,7 @@ def test_the_whole_study_from_python_writes_what_rover_mdo_study_writes(cli, tmp
     assert code == 0, err
     summary = rover_mdo.Study(f, quick=True).run(str(tmp_path / "py"))
     cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
-    for k in ("timings_s", "threads"):
+    for k in ("timings_s", "threads", "run_id"):
         summary.pop(k), cli_summary.pop(k)
     assert summary == cli_summary
     def rows(p):

@@ -29,19 +29,24 @@ enum Command {
     /// The seed's single-wheel testbed: its three wheels swept over slip beside the measurements.
     Testbed(cmd::testbed::TestbedArgs),
     /// Sun position and solar panel power at a site; `power map` for the energy map.
+    #[command(after_help = rover_physics::limits::POWER_HELP)]
     Power(Box<cmd::power::PowerArgs>),
     /// Multi-objective optimization (NSGA-II) on the test problems.
+    #[command(after_help = rover_physics::limits::MOO_HELP)]
     Moo(cmd::moo::MooArgs),
     /// Drive a rover through a scenario (multibody dynamics on a terrain): time series,
     /// summary and plots.
-    #[command(visible_alias = "simulate")]
+    #[command(visible_alias = "simulate", after_help = rover_physics::limits::SIM_HELP)]
     Sim(Box<cmd::sim::SimArgs>),
     /// The design study (the seed's case by default): sensitivity, optimization, scenarios,
     /// testbed verification and the report.
+    #[command(after_help = rover_physics::limits::STUDY_HELP)]
     Study(cmd::study::StudyCmd),
     /// The sensitivity stage of a study alone.
+    #[command(after_help = rover_physics::limits::STUDY_HELP)]
     Sensitivity(cmd::study::StudyArgs),
     /// The optimization stage of a study alone.
+    #[command(after_help = rover_physics::limits::STUDY_HELP)]
     Optimize(cmd::study::StudyArgs),
     /// Benchmarks: `bench study`.
     Bench(BenchArgs),
@@ -68,6 +73,7 @@ enum BenchWhat {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     init_tracing(&cli.log);
+    remove_temporaries_on_signals();
     let result = match cli.command {
         Command::Soil(a) => cmd::soil::run(a),
         Command::Wheel(a) => cmd::wheel::run(*a),
@@ -87,6 +93,29 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!("error: {}", cmd::one_line(&e));
             ExitCode::FAILURE
+        }
+    }
+}
+
+/// On SIGINT or SIGTERM, remove the temporary files of the atomic writer that are in
+/// flight, then exit with the status the signal would give (130, 143). The lock of an output
+/// directory goes with the process.
+fn remove_temporaries_on_signals() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        match signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) {
+            Ok(mut signals) => {
+                std::thread::spawn(move || {
+                    if let Some(sig) = signals.forever().next() {
+                        let n = rover_io::atomic::remove_in_flight();
+                        let name = if sig == SIGINT { "SIGINT" } else { "SIGTERM" };
+                        eprintln!("error: interrupted by {name}; removed {n} temporary file(s)");
+                        std::process::exit(128 + sig);
+                    }
+                });
+            }
+            Err(e) => tracing::warn!(error = %e, "no clean-up on SIGINT/SIGTERM"),
         }
     }
 }

@@ -23,6 +23,7 @@ fn outputs(dir: &Path) -> Vec<(String, String)> {
             let o = j.as_object_mut().unwrap();
             o.remove("timings_s");
             o.remove("threads");
+            o.remove("run_id");
             serde_json::to_string(&j).unwrap()
         } else {
             t.lines()

@@ -5,7 +5,7 @@
 //! here as they need them.
 
 use rover_physics::PhysicsError;
-use rover_physics::error::Range;
+use rover_physics::error::{Range, short_num};
 
 /// Errors of the design methods (fitting, calibration, optimization, studies).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -35,7 +35,7 @@ pub enum DesignError {
         reason: String,
     },
     /// A data value or a fit input is invalid.
-    #[error("{what}: {field} = {value}: {reason}")]
+    #[error("{what}: {field} = {}: {reason}", short_num(*.value))]
     BadValue {
         /// The fit or computation.
         what: String,
@@ -55,7 +55,7 @@ pub enum DesignError {
         reason: String,
     },
     /// A parameter is non-finite or outside its valid range.
-    #[error("{field} = {value} is out of range: valid range is {range}")]
+    #[error("{field} = {} is out of range: valid range is {range}", short_num(*.value))]
     OutOfRange {
         /// Name of the parameter (`sbx_eta`, `pop_size`).
         field: String,

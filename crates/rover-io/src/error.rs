@@ -101,3 +101,89 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, path: &std::path::
         message: e.to_string().trim_end().replace('\n', " ").replace("  ", " "),
     })
 }
+
+/// Longest run of non-blank characters an error line echoes (a CSV cell, a header, a label
+/// value); longer ones are cut with an ellipsis.
+pub const MAX_ECHOED_CHARS: usize = 80;
+
+/// Longest error line \[characters\].
+pub const MAX_LINE_CHARS: usize = 2000;
+
+/// Untrusted text made fit for a one-line message: control characters escaped (`\n`,
+/// `\r`, `\t`, `\u{1b}`), cut at `max_chars` with an ellipsis.
+pub fn sanitize(text: &str, max_chars: usize) -> String {
+    let mut out = String::new();
+    for (n, c) in text.chars().enumerate() {
+        if n >= max_chars {
+            out.push('…');
+            break;
+        }
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// An error message made one readable line: control characters escaped, every run of
+/// non-blank characters longer than [`MAX_ECHOED_CHARS`] cut with an ellipsis, a long
+/// number (`1e300` written out in 301 digits) put in short scientific notation, and the
+/// whole cut at [`MAX_LINE_CHARS`].
+pub fn sanitize_line(line: &str) -> String {
+    let escaped = sanitize(line, usize::MAX);
+    let mut out = String::with_capacity(escaped.len().min(MAX_LINE_CHARS + 4));
+    for (i, word) in escaped.split(' ').enumerate() {
+        if i > 0 {
+            out.push(' ');
+        }
+        let n = word.chars().count();
+        if n > 24 {
+            // A number written out in full: trailing punctuation kept.
+            let core = word.trim_end_matches([',', ';', ':', ')', ']', '.']);
+            if let Ok(v) = core.parse::<f64>() {
+                out.push_str(&rover_physics::error::short_num(v));
+                out.push_str(&word[core.len()..]);
+                continue;
+            }
+        }
+        if n > MAX_ECHOED_CHARS {
+            out.extend(word.chars().take(MAX_ECHOED_CHARS));
+            out.push('…');
+        } else {
+            out.push_str(word);
+        }
+    }
+    if out.chars().count() > MAX_LINE_CHARS {
+        out = out.chars().take(MAX_LINE_CHARS).collect();
+        out.push('…');
+    }
+    out
+}
+
+#[cfg(test)]
+mod sanitize_tests {
+    use super::*;
+
+    /// Issue G: a CSV cell or header with a newline, or a PDS3 label with a carriage
+    /// return, made a multi-line or garbled error; a value like 1e300 printed as 301 digits.
+    #[test]
+    fn regression_g_error_text_is_one_clean_line() {
+        let cell = "bad\ncell\rwith\u{1b}[31m escapes";
+        let s = sanitize_line(&format!("data.csv: line 2: column `{cell}` is not a number"));
+        assert!(!s.chars().any(char::is_control), "{s}");
+        assert!(s.contains("bad\\ncell\\rwith\\u{1b}[31m"), "{s}");
+        let long = "x".repeat(5000);
+        let s = sanitize_line(&format!("header `{long}` is unknown"));
+        assert!(s.chars().count() < 200 && s.contains('…'), "{s}");
+        let digits = format!("{}", 1e300);
+        let s = sanitize_line(&format!("mass_kg = {digits}, out of range"));
+        assert_eq!(s, "mass_kg = 1e300, out of range");
+        assert_eq!(sanitize("a\tb", 2), "a\\t…");
+        let paragraph = "word ".repeat(1000);
+        assert!(sanitize_line(&paragraph).chars().count() <= MAX_LINE_CHARS + 1);
+    }
+}

@@ -9,10 +9,12 @@ pub mod fit_data;
 pub mod moo_files;
 pub mod plot;
 pub mod rover_file;
+pub mod run;
 pub mod scenario_file;
 pub mod soil_file;
 pub mod study;
 pub mod table;
+pub mod untrusted;
 pub mod wheel_file;
 
 pub use atomic::write_atomic;

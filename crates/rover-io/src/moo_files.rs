@@ -21,7 +21,7 @@
 //! Floats are in shortest round-trip form; non-finite values are `inf`, `-inf`, `NaN`.
 
 use crate::error::{IoError, Result, read_text, write_file};
-use rover_design::moo::{CHECKPOINT_FORMAT, Checkpoint, Nsga2State};
+use rover_design::moo::{CHECKPOINT_FORMAT, Checkpoint, Nsga2State, RunStamp};
 use std::path::Path;
 
 /// Format tag of the result CSV.
@@ -243,10 +243,28 @@ pub fn write_checkpoint(path: &Path, state: &Nsga2State) -> Result<()> {
     write_file(path, text.as_bytes())
 }
 
-/// Read a checkpoint.
-pub fn read_checkpoint(path: &Path) -> Result<Nsga2State> {
+/// Write a study's checkpoint atomically, with the stamp of its run.
+pub fn write_stamped_checkpoint(path: &Path, state: &Nsga2State, stamp: &RunStamp) -> Result<()> {
+    let cp = Checkpoint {
+        run: Some(stamp.clone()),
+        ..Checkpoint::new(state.clone())
+    };
+    let text = serde_json::to_string(&cp).map_err(|e| IoError::Parse {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    write_file(path, text.as_bytes())
+}
+
+/// Read a checkpoint whole: the state and, for a study's, the stamp of its run.
+pub fn read_checkpoint_file(path: &Path) -> Result<Checkpoint> {
     let text = read_text(path)?;
-    let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| IoError::Parse {
+    parse_checkpoint(&text, path)
+}
+
+/// Parse checkpoint text; `path` names it in errors.
+pub fn parse_checkpoint(text: &str, path: &Path) -> Result<Checkpoint> {
+    let cp: Checkpoint = serde_json::from_str(text).map_err(|e| IoError::Parse {
         path: path.to_path_buf(),
         message: e.to_string(),
     })?;
@@ -256,7 +274,12 @@ pub fn read_checkpoint(path: &Path) -> Result<Nsga2State> {
             message: format!("format is '{}', expected '{CHECKPOINT_FORMAT}'", cp.format),
         });
     }
-    Ok(cp.state)
+    Ok(cp)
+}
+
+/// Read a checkpoint.
+pub fn read_checkpoint(path: &Path) -> Result<Nsga2State> {
+    Ok(read_checkpoint_file(path)?.state)
 }
 
 #[cfg(test)]

@@ -31,12 +31,24 @@ impl Range {
 }
 
 fn bound(v: f64) -> String {
+    short_num(v)
+}
+
+/// A number for a message: the shortest round-trip form from 10⁻⁴ to 10⁴ (0.1, 42, 0.001),
+/// scientific notation otherwise (1e300, not 301 digits; 1.5e-12; 1.5e6), `inf`, `-inf`
+/// and `NaN` as such.
+pub fn short_num(v: f64) -> String {
     if v == f64::INFINITY {
         "inf".to_string()
     } else if v == f64::NEG_INFINITY {
         "-inf".to_string()
+    } else if v.is_nan() {
+        "NaN".to_string()
+    } else if v == 0.0 || (1e-4..1e4).contains(&v.abs()) {
+        let s = format!("{v}");
+        if s.len() <= 20 { s } else { format!("{v:e}") }
     } else {
-        format!("{v}")
+        format!("{v:e}")
     }
 }
 
@@ -55,7 +67,7 @@ impl fmt::Display for Range {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PhysicsError {
     /// A parameter is non-finite or outside its valid range.
-    #[error("{field} = {value} is out of range: valid range is {range}")]
+    #[error("{field} = {} is out of range: valid range is {range}", short_num(*.value))]
     OutOfRange {
         /// Name of the parameter, with its unit (`radius_m`).
         field: String,
@@ -86,8 +98,20 @@ pub enum PhysicsError {
         /// Normal force at a sinkage equal to the outer radius \[N\].
         max_load_n: f64,
     },
+    /// A simulated state stopped being finite (NaN or ±inf): the run stops there.
+    #[error("simulation stopped at t = {} s: the {quantity} of the {body} is {}", short_num(*.t_s), short_num(*.value))]
+    NonFinite {
+        /// Simulated time of the step \[s\].
+        t_s: f64,
+        /// The body (`chassis`, `wheel 3`, `suspension link 1`).
+        body: String,
+        /// The quantity, with its unit (`angular velocity [rad/s]`).
+        quantity: String,
+        /// The non-finite value.
+        value: f64,
+    },
     /// An iterative solver did not converge.
-    #[error("{what} did not converge in {iterations} iterations (residual {residual:e})")]
+    #[error("{what} did not converge in {iterations} iterations (residual {})", short_num(*.residual))]
     NoConvergence {
         /// Which solver.
         what: String,
@@ -127,6 +151,19 @@ pub fn non_negative(field: &str, value: f64) -> Result<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Issue G: a value like 1e300 printed as 301 digits.
+    #[test]
+    fn regression_g_huge_values_print_in_short_scientific_notation() {
+        let e = positive("radius_m", -1e300).unwrap_err().to_string();
+        assert_eq!(e, "radius_m = -1e300 is out of range: valid range is (0, inf)");
+        assert_eq!(short_num(0.1), "0.1");
+        assert_eq!(short_num(1.5e-12), "1.5e-12");
+        assert_eq!(short_num(123456.0), "1.23456e5");
+        assert_eq!(short_num(9999.5), "9999.5");
+        assert_eq!(short_num(f64::NAN), "NaN");
+        assert!(short_num(f64::MAX).len() < 30);
+    }
 
     #[test]
     fn message_names_field_value_and_range() {

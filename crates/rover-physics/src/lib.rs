@@ -5,6 +5,7 @@
 //! The names and units of every quantity are fixed in `docs/nomenclature.md`.
 
 pub mod error;
+pub mod limits;
 pub mod numeric;
 pub mod rover;
 pub mod sim;

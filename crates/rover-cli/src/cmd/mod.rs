@@ -26,7 +26,7 @@ pub fn one_line(e: &anyhow::Error) -> String {
             line = format!("{line}: {c}");
         }
     }
-    line
+    rover_io::error::sanitize_line(&line)
 }
 
 /// `--format table|csv|json`.
@@ -55,8 +55,12 @@ impl From<FormatArg> for Format {
 pub fn pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
     let mut b = rayon::ThreadPoolBuilder::new();
     if let Some(n) = threads {
-        if n == 0 {
-            anyhow::bail!("--threads must be at least 1");
+        let max = rover_physics::limits::max_threads();
+        if n == 0 || n > max {
+            anyhow::bail!(
+                "--threads = {n} is out of range: valid range is [1, {max}] ({} per core; results do not depend on it)",
+                rover_physics::limits::MAX_THREADS_PER_CORE
+            );
         }
         b = b.num_threads(n);
     }

@@ -340,8 +340,8 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 fn bench_cmd(a: BenchArgs) -> Result<()> {
-    if a.runs == 0 {
-        bail!("--runs must be at least 1");
+    if a.runs == 0 || a.runs > 1000 {
+        bail!("--runs = {} is out of range: valid range is [1, 1000]", a.runs);
     }
     let pool = super::pool(a.threads)?;
     let problem = problem_by_name(&a.problem)?;

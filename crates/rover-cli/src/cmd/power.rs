@@ -304,8 +304,12 @@ fn summary_table(s: &Summary, dated: bool, t0: f64, site: &Site, panel: &Panel, 
 
 /// Latitudes −90, −90 + step, … ≤ 90 (and 90 itself).
 fn latitudes(step_deg: f64) -> Result<Vec<f64>> {
-    rover_physics::error::check("lat_step_deg", step_deg, rover_physics::Range::OpenClosed(0.0, 90.0))
-        .context("--lat-step")?;
+    rover_physics::error::check(
+        "lat_step_deg",
+        step_deg,
+        rover_physics::Range::Closed(rover_physics::limits::MIN_LAT_STEP_DEG, 90.0),
+    )
+    .context("--lat-step")?;
     let n = (180.0 / step_deg + 1e-9).floor() as usize;
     let mut v: Vec<f64> = (0..=n).map(|k| -90.0 + k as f64 * step_deg).collect();
     if (v[n] - 90.0).abs() > 1e-9 {
@@ -318,6 +322,13 @@ fn run_map(a: MapArgs) -> Result<()> {
     let (panel, att) = a.panel.resolve()?;
     let step_s = parse_duration("step", &a.step).context("--step")?;
     let lats = latitudes(a.lat_step)?;
+    // 12 months × one synodic month of samples per latitude.
+    rover_physics::limits::within_budget(
+        "--lat-step, --step",
+        "Sun samples latitudes × 12 × 29.53 d / step",
+        lats.len() as f64 * 12.0 * (29.53 * 86_400.0 / step_s).ceil(),
+        rover_physics::limits::MAX_MAP_SAMPLES,
+    )?;
     let lats_rad: Vec<f64> = lats.iter().map(|d| d.to_radians()).collect();
     let moon = Moon::default();
     let cells = energy_map(
@@ -330,7 +341,7 @@ fn run_map(a: MapArgs) -> Result<()> {
         step_s,
     )
     .with_context(|| format!("energy map for {}", a.year))?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("{}", a.out.display()))?;
+    let _run_dir = rover_io::run::RunDir::acquire(&a.out)?;
     let mut t = Table::new([
         "year",
         "month",

@@ -343,6 +343,8 @@ pub fn run(a: SimArgs) -> Result<()> {
     };
     sc.override_timing(r.duration_s, r.dt_s, r.output_every_s);
     sc.validate().context("scenario")?;
+    // One run per output directory, held until the outputs are written.
+    let _run_dir = a.out.as_deref().map(rover_io::run::RunDir::acquire).transpose()?;
     let wt = WheelTerrain::new(rover.params().wheel, soil, ContactParams::default(), sc.gravity_m_s2)
         .context("wheel model")?;
 

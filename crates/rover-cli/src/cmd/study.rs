@@ -4,12 +4,14 @@
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use rover_design::moo::RunStamp;
 use rover_design::moo::{Control, Nsga2, Nsga2State};
 use rover_design::study::{
     DesignEvaluator, Fidelity, Optimization, StudySpec, WheelProblem, power_curve, run_scenarios, summarize,
     verify_testbed,
 };
-use rover_io::moo_files::{read_checkpoint, write_checkpoint};
+use rover_io::moo_files::{read_checkpoint_file, write_checkpoint, write_stamped_checkpoint};
+use rover_io::study::fingerprint;
 use rover_io::study::{DEFAULT_STUDY, LoadedStudy, StudyOutputs, default_study, load_study, write_outputs};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -98,12 +100,14 @@ fn spinner(quiet: bool, msg: &str) -> ProgressBar {
     b
 }
 
-/// Run the optimization stage, checkpointing every generation into `checkpoint` and, with
-/// `resume`, continuing from it.
+/// Run the optimization stage, checkpointing every generation into `checkpoint` (stamped
+/// with `stamp`, the run's identity) and, with `resume`, continuing from it when it is of
+/// the same study.
 pub fn optimize(
     spec: &StudySpec,
     evaluator: &DesignEvaluator,
     checkpoint: Option<&Path>,
+    stamp: Option<&RunStamp>,
     resume: bool,
     quiet: bool,
 ) -> Result<Optimization> {
@@ -124,9 +128,12 @@ pub fn optimize(
         bar.set_position(s.generation as u64);
         bar.set_message(format!("front {}, feasible {feasible}", s.front().len()));
         tracing::info!(generation = s.generation, feasible, "generation done");
-        if let Some(cp) = checkpoint
-            && let Err(e) = write_checkpoint(cp, s)
-        {
+        let written = match (checkpoint, stamp) {
+            (Some(cp), Some(st)) => write_stamped_checkpoint(cp, s, st),
+            (Some(cp), None) => write_checkpoint(cp, s),
+            (None, _) => Ok(()),
+        };
+        if let Err(e) = written {
             failure = Some(anyhow::Error::new(e).context("checkpoint"));
             return Control::Stop;
         }
@@ -134,7 +141,25 @@ pub fn optimize(
     };
     let start = match (resume, checkpoint) {
         (true, Some(cp)) if cp.exists() => {
-            let st = read_checkpoint(cp).context("--resume")?;
+            let file = read_checkpoint_file(cp).context("--resume")?;
+            if let Some(new) = stamp {
+                match &file.run {
+                    None => bail!(
+                        "--resume: {} carries no study fingerprint (it is not a study's checkpoint, or an older one); run without --resume",
+                        cp.display()
+                    ),
+                    Some(old) => {
+                        if let Some(why) = fingerprint::difference(old, new) {
+                            bail!(
+                                "--resume: {} is of another study (run {}): {why}",
+                                cp.display(),
+                                rover_io::error::sanitize(&old.run_id, 40)
+                            );
+                        }
+                    }
+                }
+            }
+            let st = file.state;
             if st.seed != spec.seed || !st.params.same_operators(&spec.nsga2) || st.problem != "wheel-design" {
                 bail!(
                     "--resume: {} is from another study (seed, operators or problem differ)",
@@ -164,7 +189,10 @@ pub fn optimize(
 pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<StudyOutputs> {
     let spec = &study.spec;
     let out = &study.out_dir;
-    std::fs::create_dir_all(out).with_context(|| format!("output directory {}", out.display()))?;
+    // One run per output directory: the lock is held until the outputs are written.
+    let run_dir = rover_io::run::RunDir::acquire(out)?;
+    let run_id = run_dir.run_id().to_string();
+    let stamp = fingerprint::stamp(spec, &run_id);
     let pool = super::pool(a.threads)?;
     let threads = pool.current_num_threads();
     let mut timings = Vec::new();
@@ -207,7 +235,14 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
         let optimization = match stages {
             Stages::All | Stages::Optimize => {
                 let t = Instant::now();
-                let r = optimize(spec, &evaluator, Some(&out.join("checkpoint.json")), a.resume, a.quiet)?;
+                let r = optimize(
+                    spec,
+                    &evaluator,
+                    Some(&out.join("checkpoint.json")),
+                    Some(&stamp),
+                    a.resume,
+                    a.quiet,
+                )?;
                 timings.push((
                     format!("optimization ({})", spec.optimization_fidelity.name()),
                     t.elapsed().as_secs_f64(),
@@ -257,6 +292,7 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
             testbed,
             timings_s: Vec::new(),
             threads,
+            run_id: run_id.clone(),
         })
     })?;
     let mut outputs = outputs;
@@ -270,6 +306,7 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
     let t = Instant::now();
     write_outputs(out, &outputs, opt_wall).context("writing the outputs")?;
     tracing::info!(seconds = t.elapsed().as_secs_f64(), "outputs written");
+    drop(run_dir);
     Ok(outputs)
 }
 
@@ -354,7 +391,7 @@ pub fn bench(a: StudyArgs, repeats: usize) -> Result<()> {
             let t = Instant::now();
             pool.install(|| -> Result<()> {
                 let ev = DesignEvaluator::new(&study.spec, fid)?;
-                optimize(&study.spec, &ev, None, false, true)?;
+                optimize(&study.spec, &ev, None, None, false, true)?;
                 Ok(())
             })?;
             times.push(t.elapsed().as_secs_f64());

@@ -8,6 +8,7 @@ use super::rng::{Op, Streams};
 use super::survival::rank_and_crowding;
 use crate::error::{DesignError, Result};
 use rand::RngExt;
+use rover_physics::error::short_num;
 use serde::{Deserialize, Serialize};
 
 /// One member of the population.
@@ -382,10 +383,47 @@ impl Nsga2 {
                 self.params.pop_size
             ));
         }
+        let (xl, xu) = (problem.lower(), problem.upper());
+        let n = s.population.len();
         for (i, m) in s.population.iter().enumerate() {
             if m.x.len() != s.n_var || m.f.len() != s.n_obj || m.g.len() != s.n_constr {
                 return bad(format!("member {i} has vectors of the wrong length"));
             }
+            // A state the loop wrote has every variable in the box, a rank below the
+            // population size and a non-negative CV and crowding distance; anything else
+            // was edited or damaged.
+            for (j, &x) in m.x.iter().enumerate() {
+                if !(x >= xl[j] && x <= xu[j]) {
+                    return bad(format!(
+                        "member {i}: x{} = {} lies outside the bounds [{}, {}]",
+                        j + 1,
+                        short_num(x),
+                        short_num(xl[j]),
+                        short_num(xu[j])
+                    ));
+                }
+            }
+            if let Some(r) = m.rank
+                && r >= n
+            {
+                return bad(format!(
+                    "member {i}: rank {r} is out of range: valid range is [0, {}]",
+                    n - 1
+                ));
+            }
+            if m.cv.is_nan() || m.cv < 0.0 || m.crowding.is_nan() || m.crowding < 0.0 {
+                return bad(format!(
+                    "member {i}: cv = {} and crowding = {} must be ≥ 0",
+                    short_num(m.cv),
+                    short_num(m.crowding)
+                ));
+            }
+        }
+        if s.n_eval < n || s.generation > rover_physics::limits::MAX_GENERATIONS {
+            return bad(format!(
+                "{} evaluations at generation {}: not a state this loop writes",
+                s.n_eval, s.generation
+            ));
         }
         Ok(())
     }

@@ -18,6 +18,23 @@ pub struct Checkpoint {
     pub format: String,
     /// The state to continue from.
     pub state: Nsga2State,
+    /// What the run was of, for a design study's checkpoint: a resume of anything else is
+    /// refused. Absent from the checkpoints of `rover-mdo moo`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub run: Option<RunStamp>,
+}
+
+/// The identity of a study run in its checkpoint.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RunStamp {
+    /// The run that wrote the checkpoint.
+    pub run_id: String,
+    /// The model version of the binary that wrote it.
+    pub model_version: String,
+    /// Fingerprint of the resolved settings and the model version (64-bit FNV-1a, hex).
+    pub fingerprint: String,
+    /// Every resolved setting of the study as `key = value` pairs, to name what changed.
+    pub settings: Vec<(String, String)>,
 }
 
 impl Checkpoint {
@@ -26,6 +43,7 @@ impl Checkpoint {
         Self {
             format: CHECKPOINT_FORMAT.to_string(),
             state,
+            run: None,
         }
     }
 }

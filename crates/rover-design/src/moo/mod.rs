@@ -13,7 +13,7 @@ pub mod rng;
 pub mod survival;
 
 pub use algorithm::{Control, Individual, NoObserver, Nsga2, Nsga2State, Observer};
-pub use checkpoint::{CHECKPOINT_FORMAT, Checkpoint};
+pub use checkpoint::{CHECKPOINT_FORMAT, Checkpoint, RunStamp};
 pub use params::{Nsga2Params, PRESET_NAMES};
 pub use problem::{Evaluation, FnProblem, Problem};
 pub use problems::{Score, Scorer, TEST_PROBLEM_NAMES, TestProblem};

@@ -121,6 +121,27 @@ impl Nsga2Params {
                 range: Range::Closed(1.0, f64::INFINITY),
             });
         }
+        use rover_physics::limits::{MAX_EVALUATIONS, MAX_GENERATIONS, MAX_POP_SIZE, within_budget};
+        if self.pop_size > MAX_POP_SIZE {
+            return Err(DesignError::OutOfRange {
+                field: "pop_size".into(),
+                value: self.pop_size as f64,
+                range: Range::Closed(4.0, MAX_POP_SIZE as f64),
+            });
+        }
+        if self.n_gen > MAX_GENERATIONS {
+            return Err(DesignError::OutOfRange {
+                field: "n_gen".into(),
+                value: self.n_gen as f64,
+                range: Range::Closed(1.0, MAX_GENERATIONS as f64),
+            });
+        }
+        within_budget(
+            "pop_size, n_gen",
+            "evaluations pop_size × n_gen",
+            self.pop_size as f64 * self.n_gen as f64,
+            MAX_EVALUATIONS,
+        )?;
         let unit = Range::Closed(0.0, 1.0);
         check("sbx_prob", self.sbx_prob, unit)?;
         check("sbx_prob_var", self.sbx_prob_var, unit)?;

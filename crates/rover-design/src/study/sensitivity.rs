@@ -245,7 +245,7 @@ impl SensitivitySettings {
         }
     }
 
-    fn validate(&self) -> Result<()> {
+    pub(crate) fn validate(&self) -> Result<()> {
         for r in &self.ranges {
             r.validate()?;
         }
@@ -255,7 +255,22 @@ impl SensitivitySettings {
             range,
         };
         use rover_physics::error::Range;
-        if self.sweep_points < 2 {
+        use rover_physics::limits::{MAX_MORRIS_LEVELS, MAX_SWEEP_POINTS};
+        if self.morris_trajectories > MAX_SWEEP_POINTS {
+            return Err(bad(
+                "morris_trajectories",
+                self.morris_trajectories as f64,
+                Range::Closed(0.0, MAX_SWEEP_POINTS as f64),
+            ));
+        }
+        if self.morris_levels > MAX_MORRIS_LEVELS {
+            return Err(bad(
+                "morris_levels",
+                self.morris_levels as f64,
+                Range::Closed(2.0, MAX_MORRIS_LEVELS as f64),
+            ));
+        }
+        if self.sweep_points < 2 || self.sweep_points > MAX_SWEEP_POINTS {
             return Err(bad(
                 "sweep_points",
                 self.sweep_points as f64,

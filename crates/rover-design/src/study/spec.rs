@@ -426,6 +426,59 @@ impl StudySpec {
                 Range::OpenClosed(1.0, 1e5),
             )?;
             check("scenarios.dt_s", self.scenarios.dt_s, Range::OpenClosed(0.0, 0.2))?;
+            rover_physics::limits::check_sim_timing(
+                "scenarios.",
+                self.scenarios.duration_s,
+                self.scenarios.dt_s,
+                1.0f64.max(self.scenarios.dt_s),
+            )?;
+        }
+        self.check_budgets()?;
+        if let Some(s) = &self.sensitivity {
+            s.validate()?;
+        }
+        if self.testbed.enabled {
+            // The testbed sweeps and their plot need a curve: two slips at least.
+            let mut distinct = self.testbed.slips.clone();
+            distinct.sort_by(f64::total_cmp);
+            distinct.dedup();
+            if distinct.len() < 2 {
+                return Err(DesignError::Inconsistent {
+                    field: "testbed.slips".into(),
+                    reason: format!(
+                        "{} distinct slips given; the testbed sweep needs at least 2 (or set testbed.enabled = false)",
+                        distinct.len()
+                    ),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The pre-run budget: evaluations of the optimization, and for the dynamic fidelity the
+    /// simulated time steps they add up to (`docs/limits.md`).
+    pub fn check_budgets(&self) -> Result<()> {
+        use rover_physics::limits::{MAX_STUDY_DYNAMIC_STEPS, MAX_STUDY_EVALUATIONS, check_sim_timing, within_budget};
+        let evals = self.nsga2.pop_size as f64 * self.nsga2.n_gen as f64;
+        within_budget(
+            "optimization.pop_size, optimization.n_gen",
+            "design evaluations pop_size × n_gen",
+            evals,
+            MAX_STUDY_EVALUATIONS,
+        )?;
+        if self.optimization_fidelity == Fidelity::Dynamic {
+            check_sim_timing(
+                "optimization.dynamic_",
+                self.dynamic_duration_s,
+                self.dynamic_dt_s,
+                1.0f64.max(self.dynamic_dt_s),
+            )?;
+            within_budget(
+                "optimization",
+                "simulated time steps pop_size × n_gen × states × dynamic_duration_s / dynamic_dt_s",
+                evals * self.states.len() as f64 * (self.dynamic_duration_s / self.dynamic_dt_s).ceil(),
+                MAX_STUDY_DYNAMIC_STEPS,
+            )?;
         }
         Ok(())
     }

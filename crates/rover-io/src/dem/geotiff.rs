@@ -44,8 +44,80 @@ fn geokeys(dir: &[u16]) -> Vec<(u16, u16)> {
         .collect()
 }
 
+/// Largest ASCII tag read \[bytes\]: GeoTIFF's ASCII tags (GeoAsciiParams, GDAL_NODATA,
+/// descriptions) are a few hundred bytes.
+const MAX_ASCII_TAG: u64 = 1 << 20;
+
+/// Check the TIFF structure before the decoder sees it: the header, and every entry of every
+/// directory in the chain, whose values must fit in the file (an ASCII tag at most
+/// [`MAX_ASCII_TAG`]). The decoder prints a debug line on its own for some of these (an
+/// oversized ASCII tag); here they are one error naming the tag.
+fn check_structure(bytes: &[u8]) -> std::result::Result<(), String> {
+    let len = bytes.len() as u64;
+    let little = match bytes.get(..2) {
+        Some(b"II") => true,
+        Some(b"MM") => false,
+        _ => return Err("not a TIFF file (no II or MM byte-order mark)".into()),
+    };
+    let uint = |at: u64, n: u64| -> Option<u64> {
+        let at = usize::try_from(at).ok()?;
+        let b = bytes.get(at..at.checked_add(n as usize)?)?;
+        Some(b.iter().enumerate().fold(0u64, |acc, (i, &x)| {
+            if little {
+                acc | (u64::from(x) << (8 * i))
+            } else {
+                (acc << 8) | u64::from(x)
+            }
+        }))
+    };
+    let truncated = || "truncated TIFF header or directory".to_string();
+    let big = match uint(2, 2).ok_or_else(truncated)? {
+        42 => false,
+        43 => true,
+        m => return Err(format!("not a TIFF file (version {m}, expected 42 or 43)")),
+    };
+    let (count_bytes, entry_bytes, off_bytes) = if big { (8, 20, 8) } else { (2, 12, 4) };
+    let mut ifd = uint(if big { 8 } else { 4 }, off_bytes).ok_or_else(truncated)?;
+    let mut seen = Vec::new();
+    while ifd != 0 {
+        if seen.contains(&ifd) || seen.len() >= 64 {
+            return Err("the chain of image directories loops or is longer than 64".into());
+        }
+        seen.push(ifd);
+        let n = uint(ifd, count_bytes).ok_or_else(truncated)?;
+        let entries = ifd + count_bytes;
+        let end = n
+            .checked_mul(entry_bytes)
+            .and_then(|x| x.checked_add(entries))
+            .filter(|&e| e + off_bytes <= len)
+            .ok_or_else(|| format!("image directory at byte {ifd} claims {n} entries, past the end of the file"))?;
+        for k in 0..n {
+            let e = entries + k * entry_bytes;
+            let tag = uint(e, 2).ok_or_else(truncated)?;
+            let ty = uint(e + 2, 2).ok_or_else(truncated)?;
+            let count = uint(e + 4, off_bytes).ok_or_else(truncated)?;
+            let size = match ty {
+                1 | 2 | 6 | 7 => 1,
+                3 | 8 => 2,
+                4 | 9 | 11 | 13 => 4,
+                5 | 10 | 12 | 16..=18 => 8,
+                _ => continue,
+            };
+            let total = count.saturating_mul(size);
+            if total > len || (ty == 2 && count > MAX_ASCII_TAG) {
+                return Err(format!(
+                    "tag {tag} claims {count} values of type {ty} ({total} bytes); the file has {len}"
+                ));
+            }
+        }
+        ifd = uint(end, off_bytes).ok_or_else(truncated)?;
+    }
+    Ok(())
+}
+
 /// Decode GeoTIFF bytes; `path` names the file in errors.
 pub fn decode_geotiff(bytes: &[u8], path: &Path) -> Result<HeightMap> {
+    check_structure(bytes).map_err(|m| bad(path, format!("not a readable TIFF file: {m}")))?;
     let tiff_err = |what: &str, e: tiff::TiffError| bad(path, format!("{what}: {e}"));
     let mut dec = Decoder::new(Cursor::new(bytes)).map_err(|e| tiff_err("not a readable TIFF file", e))?;
     let (w, h) = dec.dimensions().map_err(|e| tiff_err("image size", e))?;

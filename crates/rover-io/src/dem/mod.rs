@@ -22,7 +22,7 @@ use rover_physics::terrain::{GridSpec, HeightMap};
 
 pub use esri::{format_esri_ascii, parse_esri_ascii, read_esri_ascii, write_esri_ascii};
 pub use geotiff::{decode_geotiff, read_geotiff};
-pub use pds3::read_pds3;
+pub use pds3::{decode_pds3, read_pds3};
 
 use crate::error::{IoError, Result};
 

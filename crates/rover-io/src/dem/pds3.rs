@@ -51,17 +51,22 @@ pub fn read_pds3(path: &Path) -> Result<HeightMap> {
             return read_with_label(&label, &lbl, Some(path));
         }
     }
-    let bytes = read_bytes(path)?;
+    decode_pds3(&read_bytes(path)?, path)
+}
+
+/// Decode a PDS3 image with an attached label from its bytes; `path` names it in errors
+/// (and a detached image file a pointer names is looked up beside it).
+pub fn decode_pds3(bytes: &[u8], path: &Path) -> Result<HeightMap> {
     if !bytes.starts_with(b"PDS_VERSION_ID") {
         return Err(bad(
             path,
             "no detached label (.lbl beside the image) and no attached label (file does not start with PDS_VERSION_ID)",
         ));
     }
-    let end = find_label_end(&bytes).ok_or_else(|| bad(path, "attached label has no END line"))?;
+    let end = find_label_end(bytes).ok_or_else(|| bad(path, "attached label has no END line"))?;
     let text = String::from_utf8_lossy(&bytes[..end]);
     let label = Label::parse(&text, path)?;
-    decode(&label, path, path, &bytes)
+    decode(&label, path, path, bytes)
 }
 
 /// End of an attached label: just after the line holding `END` alone.
@@ -159,18 +164,22 @@ fn split_unit(v: &str) -> (&str, Option<&str>) {
 /// A number, also in PDS based-integer notation `radix#digits#`.
 fn number(v: &str) -> Option<f64> {
     let v = v.trim().trim_matches('"');
-    if let Some((radix, rest)) = v.split_once('#') {
-        let digits = rest.trim_end_matches('#');
-        let radix: u32 = radix.parse().ok()?;
-        return u64::from_str_radix(digits, radix).ok().map(|n| n as f64);
+    if v.contains('#') {
+        return based_bits(v).map(|n| n as f64);
     }
     v.parse().ok()
 }
 
-/// A based integer's raw bits (for `MISSING_CONSTANT = 16#FF7FFFFB#` of real images).
+/// A based integer's raw bits (for `MISSING_CONSTANT = 16#FF7FFFFB#` of real images). The
+/// PDS3 standard allows radixes 2 to 16; anything outside 2–36 (what `from_str_radix`
+/// accepts) is not a based integer.
 fn based_bits(v: &str) -> Option<u64> {
     let (radix, rest) = v.trim().split_once('#')?;
-    u64::from_str_radix(rest.trim_end_matches('#'), radix.parse().ok()?).ok()
+    let radix: u32 = radix.trim().parse().ok()?;
+    if !(2..=36).contains(&radix) {
+        return None;
+    }
+    u64::from_str_radix(rest.trim_end_matches('#'), radix).ok()
 }
 
 fn required<'a>(label: &'a Label, key: &str, path: &Path) -> Result<&'a str> {
@@ -220,7 +229,12 @@ fn pointer(label: &Label, label_path: &Path, image: Option<&Path>) -> Result<(Op
             as u64;
         match unit {
             Some(u) if u.eq_ignore_ascii_case("BYTES") => Ok(n - 1),
-            _ => Ok((n - 1) * record_bytes()?),
+            _ => (n - 1).checked_mul(record_bytes()?).ok_or_else(|| {
+                bad(
+                    label_path,
+                    format!("^IMAGE offset `{spec}` records × RECORD_BYTES overflows a file offset"),
+                )
+            }),
         }
     };
     let dir = label_path.parent().unwrap_or(Path::new(""));

@@ -468,3 +468,48 @@ fn relief_map_of_a_cratered_dem_renders() {
     let svg = plot.to_svg().unwrap();
     assert!(svg.contains("Crater field"));
 }
+
+/// Issue A: a based integer whose radix is outside 2–36 (`LINES = 40#2#`) made
+/// `u64::from_str_radix` panic; it is now a number that does not parse, named in the error.
+#[test]
+fn regression_a_pds3_based_integer_radix_outside_2_to_36() {
+    for bad_radix in ["40#2#", "0#1#", "1#1#", "37#Z#", "99999999999#1#", "#1#", "16##"] {
+        let extra = format!("\x20 MISSING_CONSTANT = {bad_radix}\r\n");
+        let mut text = label("\"X.IMG\"", "LSB_INTEGER", 16, "0.005 <KM/PIXEL>", &extra)
+            .replace("LINES = 3", &format!("LINES = {bad_radix}"));
+        text.push_str("\r\n");
+        let e = err(decode_pds3(text.as_bytes(), Path::new("based.img")));
+        assert!(e.contains("LINES") && e.contains("not a number"), "{e}");
+    }
+    // A pointer whose record count times RECORD_BYTES overflows is an error too.
+    let text = label("18446744073709551615", "LSB_INTEGER", 16, "0.005 <KM/PIXEL>", "")
+        .replace("RECORD_BYTES = 8", "RECORD_BYTES = 1000000000");
+    let e = err(decode_pds3(text.as_bytes(), Path::new("ptr.img")));
+    assert!(e.contains("^IMAGE") || e.contains("truncated"), "{e}");
+}
+
+/// Issue F: an ASCII tag claiming more bytes than the decoder's limit made the tiff crate
+/// print a `dbg!` line before our error (two lines on standard error). The structure is now
+/// checked first, and the error names the tag.
+#[test]
+fn regression_f_an_oversized_ascii_tag_is_refused_before_the_decoder() {
+    let mut bytes = geotiff(false, None, Some("-9999"), true);
+    assert_eq!(&bytes[..4], b"II*\0");
+    let ifd = u32::from_le_bytes(bytes[4..8].try_into().unwrap()) as usize;
+    let n = u16::from_le_bytes(bytes[ifd..ifd + 2].try_into().unwrap()) as usize;
+    let entry = (0..n)
+        .map(|k| ifd + 2 + 12 * k)
+        .find(|&e| u16::from_le_bytes(bytes[e..e + 2].try_into().unwrap()) == 42113)
+        .expect("the GDAL_NODATA entry");
+    bytes[entry + 4..entry + 8].copy_from_slice(&0x4000_0000u32.to_le_bytes());
+    let e = err(decode_geotiff(&bytes, Path::new("big-ascii.tif")));
+    assert!(e.contains("tag 42113") && e.contains("big-ascii.tif"), "{e}");
+    // A directory chain that loops is refused too.
+    let mut looped = geotiff(false, None, None, true);
+    let ifd = u32::from_le_bytes(looped[4..8].try_into().unwrap()) as usize;
+    let n = u16::from_le_bytes(looped[ifd..ifd + 2].try_into().unwrap()) as usize;
+    let next = ifd + 2 + 12 * n;
+    looped[next..next + 4].copy_from_slice(&(ifd as u32).to_le_bytes());
+    let e = err(decode_geotiff(&looped, Path::new("loop.tif")));
+    assert!(e.contains("loops"), "{e}");
+}

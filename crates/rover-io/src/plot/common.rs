@@ -112,13 +112,18 @@ impl TempFile {
             .duration_since(std::time::UNIX_EPOCH)
             .map(|d| d.subsec_nanos())
             .unwrap_or(0);
-        Self(std::env::temp_dir().join(format!("rover-mdo-plot-{}-{n}-{nanos}.{ext}", std::process::id())))
+        let path = std::env::temp_dir().join(format!("rover-mdo-plot-{}-{n}-{nanos}.{ext}", std::process::id()));
+        // Removed on SIGINT/SIGTERM too (registration only fails once the process is
+        // shutting down; the render then fails on its own).
+        let _ = crate::atomic::register_temp(&path);
+        Self(path)
     }
 }
 
 impl Drop for TempFile {
     fn drop(&mut self) {
         let _ = std::fs::remove_file(&self.0);
+        crate::atomic::unregister_temp(&self.0);
     }
 }
 

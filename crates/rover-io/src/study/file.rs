@@ -425,7 +425,10 @@ impl Ctx<'_> {
                 table,
                 index,
                 key,
-                format!("{v} is out of range: valid range is {range}"),
+                format!(
+                    "{} is out of range: valid range is {range}",
+                    rover_physics::error::short_num(v)
+                ),
             ))
         }
     }
@@ -689,16 +692,25 @@ impl StudyFile {
         let t = "optimization";
         let fidelity = Fidelity::parse("optimization.fidelity", &o.fidelity)
             .map_err(|e| c.err(t, None, "fidelity", e.to_string()))?;
-        if o.pop_size < 4 || o.pop_size % 2 != 0 {
+        use rover_physics::limits::{MAX_GENERATIONS, MAX_MORRIS_LEVELS, MAX_POP_SIZE, MAX_SWEEP_POINTS};
+        if o.pop_size < 4 || o.pop_size % 2 != 0 || o.pop_size > MAX_POP_SIZE {
             return Err(c.err(
                 t,
                 None,
                 "pop_size",
-                format!("{} is out of range: valid is an even number ≥ 4", o.pop_size),
+                format!(
+                    "{} is out of range: valid is an even number in [4, {MAX_POP_SIZE}]",
+                    o.pop_size
+                ),
             ));
         }
-        if o.n_gen < 1 {
-            return Err(c.err(t, None, "n_gen", "0 is out of range: valid range is [1, ∞)".into()));
+        if o.n_gen < 1 || o.n_gen > MAX_GENERATIONS {
+            return Err(c.err(
+                t,
+                None,
+                "n_gen",
+                format!("{} is out of range: valid range is [1, {MAX_GENERATIONS}]", o.n_gen),
+            ));
         }
         let nsga2 = Nsga2Params {
             pop_size: o.pop_size,
@@ -729,20 +741,39 @@ impl StudyFile {
                     hi: hi * scale,
                 })
             };
-            if se.morris_trajectories > 0 && (se.morris_levels < 2 || se.morris_levels % 2 != 0) {
+            if se.morris_trajectories > 0
+                && (se.morris_levels < 2 || se.morris_levels % 2 != 0 || se.morris_levels > MAX_MORRIS_LEVELS)
+            {
                 return Err(c.err(
                     t,
                     None,
                     "morris_levels",
-                    format!("{} is out of range: valid is an even number ≥ 2", se.morris_levels),
+                    format!(
+                        "{} is out of range: valid is an even number in [2, {MAX_MORRIS_LEVELS}]",
+                        se.morris_levels
+                    ),
                 ));
             }
-            if se.sweep_points < 2 {
+            if se.sweep_points < 2 || se.sweep_points > MAX_SWEEP_POINTS {
                 return Err(c.err(
                     t,
                     None,
                     "sweep_points",
-                    format!("{} is out of range: valid range is [2, ∞)", se.sweep_points),
+                    format!(
+                        "{} is out of range: valid range is [2, {MAX_SWEEP_POINTS}]",
+                        se.sweep_points
+                    ),
+                ));
+            }
+            if se.morris_trajectories > MAX_SWEEP_POINTS {
+                return Err(c.err(
+                    t,
+                    None,
+                    "morris_trajectories",
+                    format!(
+                        "{} is out of range: valid range is [0, {MAX_SWEEP_POINTS}]",
+                        se.morris_trajectories
+                    ),
                 ));
             }
             Some(SensitivitySettings {
@@ -843,6 +874,23 @@ impl StudyFile {
         let t = "testbed";
         for s in &tb.slips {
             c.num(t, None, "slips", *s, Range::Closed(-0.9, 0.95))?;
+        }
+        if tb.enabled {
+            let mut distinct = tb.slips.clone();
+            distinct.sort_by(f64::total_cmp);
+            distinct.dedup();
+            if distinct.len() < 2 {
+                return Err(c.err(
+                    t,
+                    None,
+                    "slips",
+                    format!(
+                        "{} distinct slips given; the testbed sweep and its plot need at least 2 \
+                         (or set enabled = false)",
+                        distinct.len()
+                    ),
+                ));
+            }
         }
         for p in &tb.calibrate {
             rover_design::calibrate::CalibParam::parse(p).map_err(|e| c.err(t, None, "calibrate", e.to_string()))?;

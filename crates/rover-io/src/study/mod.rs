@@ -2,6 +2,7 @@
 //! `summary.json`, the HTML report).
 
 pub mod file;
+pub mod fingerprint;
 pub mod report;
 
 pub use file::{DEFAULT_STUDY, LoadedStudy, StudyFile, default_study, load_study, study_from_text};

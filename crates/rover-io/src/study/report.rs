@@ -45,6 +45,9 @@ pub struct StudyOutputs {
     pub timings_s: Vec<(String, f64)>,
     /// Worker threads.
     pub threads: usize,
+    /// The run's id (`crate::run::new_run_id`), in `summary.json`, the report and the
+    /// checkpoint.
+    pub run_id: String,
 }
 
 fn metrics_json(m: &DesignMetrics, r: f64, b: f64) -> Value {
@@ -112,6 +115,7 @@ pub fn summary_json(o: &StudyOutputs) -> Value {
         "calibration": o.testbed.as_ref().and_then(|t| t.calibration.as_ref()).map(calibration_json),
         "timings_s": o.timings_s.iter().map(|(k, v)| json!({"stage": k, "wall_s": v})).collect::<Vec<_>>(),
         "threads": o.threads,
+        "run_id": o.run_id,
     })
 }
 
@@ -597,8 +601,8 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{CSS}</style></head><body>\n",
         esc(&s.name)
     ));
-    h.push_str(&format!("<h1>{}</h1>\n<p>Study file: <code>{}</code>. Seed {}, {} worker thread(s). Soil {}. Optimization at <b>{}</b> fidelity.</p>\n",
-        esc(&s.name), esc(&o.source), s.seed, o.threads, esc(&s.soil_name), s.optimization_fidelity.name()));
+    h.push_str(&format!("<h1>{}</h1>\n<p>Study file: <code>{}</code>. Seed {}, {} worker thread(s). Soil {}. Optimization at <b>{}</b> fidelity. Run <code>{}</code>.</p>\n",
+        esc(&s.name), esc(&o.source), s.seed, o.threads, esc(&s.soil_name), s.optimization_fidelity.name(), esc(&o.run_id)));
 
     // Headline.
     h.push_str("<h2>Result</h2>\n");

@@ -5,7 +5,7 @@
 //! point), x forward, y left, z up. Wheel positions, the centre of mass and the suspension
 //! pivots are given in that frame.
 
-use crate::error::{PhysicsError, Range, Result, check, non_negative, positive};
+use crate::error::{PhysicsError, Range, Result, check};
 use crate::solar::{Mount, Panel};
 use crate::wheel::WheelGeometry;
 
@@ -144,14 +144,22 @@ impl RoverParams {
 
     /// Validate into a [`Rover`].
     pub fn build(self) -> Result<Rover> {
-        positive("mass_kg", self.mass_kg)?;
-        positive("wheelbase_m", self.wheelbase_m)?;
-        positive("track_m", self.track_m)?;
-        non_negative("pivot_height_m", self.pivot_height_m)?;
-        positive("wheel_mass_kg", self.wheel_mass_kg)?;
-        non_negative("link_mass_kg", self.link_mass_kg)?;
+        use crate::limits::{MAX_ROVER_LENGTH_M as L, MAX_ROVER_MASS_KG as M};
+        check("mass_kg", self.mass_kg, Range::OpenClosed(0.0, M))?;
+        check("wheelbase_m", self.wheelbase_m, Range::OpenClosed(0.0, L))?;
+        check("track_m", self.track_m, Range::OpenClosed(0.0, L))?;
+        check("pivot_height_m", self.pivot_height_m, Range::Closed(0.0, L))?;
+        check("wheel_mass_kg", self.wheel_mass_kg, Range::OpenClosed(0.0, M))?;
+        check("link_mass_kg", self.link_mass_kg, Range::Closed(0.0, M))?;
         check("motor_efficiency", self.motor_efficiency, Range::OpenClosed(0.0, 1.0))?;
-        non_negative("avionics_power_w", self.avionics_power_w)?;
+        check("avionics_power_w", self.avionics_power_w, Range::Closed(0.0, 1e6))?;
+        check("wheel radius_m", self.wheel.radius_m(), Range::OpenClosed(0.0, L))?;
+        check("wheel width_m", self.wheel.width_m(), Range::OpenClosed(0.0, L))?;
+        check(
+            "wheel outer radius_m",
+            self.wheel.outer_radius_m(),
+            Range::OpenClosed(0.0, L),
+        )?;
         for (i, c) in self.com_m.iter().enumerate() {
             check(["com_x_m", "com_y_m", "com_z_m"][i], *c, Range::Closed(-10.0, 10.0))?;
         }
@@ -186,7 +194,12 @@ impl RoverParams {
         let chassis_inertia = match self.inertia {
             Inertia::Principal(i) => {
                 for (k, v) in i.iter().enumerate() {
-                    positive(["ixx_kg_m2", "iyy_kg_m2", "izz_kg_m2"][k], *v)?;
+                    // M L²: a 10⁵ kg body 20 m across.
+                    check(
+                        ["ixx_kg_m2", "iyy_kg_m2", "izz_kg_m2"][k],
+                        *v,
+                        Range::OpenClosed(0.0, M * L * L),
+                    )?;
                 }
                 if i[0] + i[1] < i[2] || i[1] + i[2] < i[0] || i[0] + i[2] < i[1] {
                     return Err(PhysicsError::Inconsistent {
@@ -197,9 +210,9 @@ impl RoverParams {
                 i
             }
             Inertia::Box([l, w, h]) => {
-                positive("box_length_m", l)?;
-                positive("box_width_m", w)?;
-                positive("box_height_m", h)?;
+                check("box_length_m", l, Range::OpenClosed(0.0, L))?;
+                check("box_width_m", w, Range::OpenClosed(0.0, L))?;
+                check("box_height_m", h, Range::OpenClosed(0.0, L))?;
                 let m = chassis_mass / 12.0;
                 [m * (w * w + h * h), m * (l * l + h * h), m * (l * l + w * w)]
             }

@@ -357,7 +357,11 @@ impl Tree {
 pub fn integrate_rotation(r: &Rotation3<f64>, omega_world: &Vector3<f64>, dt: f64) -> Rotation3<f64> {
     let rv = omega_world * dt;
     let mut out = Rotation3::new(rv) * r;
-    out.renormalize();
+    // Renormalization iterates until convergence, which a NaN never reaches: a non-finite
+    // rotation is returned as it is, for the caller's finiteness check.
+    if out.matrix().iter().all(|x| x.is_finite()) {
+        out.renormalize();
+    }
     out
 }
 

@@ -183,6 +183,7 @@ impl Scenario {
     pub fn validate(&self) -> Result<()> {
         positive("duration_s", self.duration_s)?;
         check("dt_s", self.dt_s, Range::OpenClosed(0.0, 0.2))?;
+        crate::limits::check_sim_timing("", self.duration_s, self.dt_s, self.output_every_s)?;
         positive("gravity_m_s2", self.gravity_m_s2)?;
         check("settle_s", self.settle_s, Range::ClosedOpen(0.0, self.duration_s))?;
         check(

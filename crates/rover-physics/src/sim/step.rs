@@ -93,6 +93,9 @@ pub(super) fn advance(
     v[3] += corr.x;
     v[4] += corr.y;
     v[5] += corr.z;
+    if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+        return Err(non_finite(model, step as f64 * dt, k, v[k]));
+    }
     let lin = Vector3::new(v[3], v[4], v[5]);
     let w_new = Vector3::new(v[0], v[1], v[2]);
     let distance = (lin.x * dt).hypot(lin.y * dt);
@@ -101,12 +104,40 @@ pub(super) fn advance(
     for j in 0..tree.n_joints {
         q.joints[j] += v[6 + j] * dt;
     }
-    if !v.iter().all(|x| x.is_finite()) || !q.base_pos.iter().all(|x| x.is_finite()) {
-        return Err(PhysicsError::NoConvergence {
-            what: "rover dynamics (state became non-finite)".into(),
-            iterations: step,
-            residual: f64::NAN,
+    if let Some(k) = q.base_pos.iter().position(|x| !x.is_finite()) {
+        return Err(PhysicsError::NonFinite {
+            t_s: (step + 1) as f64 * dt,
+            body: "chassis".into(),
+            quantity: format!("position {} [m]", ["x", "y", "z"][k]),
+            value: q.base_pos[k],
+        });
+    }
+    if let Some(x) = q.base_rot.matrix().iter().find(|x| !x.is_finite()) {
+        return Err(PhysicsError::NonFinite {
+            t_s: (step + 1) as f64 * dt,
+            body: "chassis".into(),
+            quantity: "orientation".into(),
+            value: *x,
         });
     }
     Ok(distance)
+}
+
+/// The error for generalized velocity `k` of the model turning non-finite at `t_s`: the
+/// base's angular and linear velocities (0–5), the suspension coordinates, the wheel spins.
+pub(super) fn non_finite(model: &RoverModel, t_s: f64, k: usize, value: f64) -> PhysicsError {
+    let axis = ["x", "y", "z"];
+    let ns = model.n_suspension;
+    let (body, quantity) = match k {
+        0..=2 => ("chassis".to_string(), format!("angular velocity {} [rad/s]", axis[k])),
+        3..=5 => ("chassis".to_string(), format!("velocity {} [m/s]", axis[k - 3])),
+        _ if k < 6 + ns => (format!("suspension link {}", k - 5), "joint rate [rad/s]".to_string()),
+        _ => (format!("wheel {}", k - 5 - ns), "spin rate [rad/s]".to_string()),
+    };
+    PhysicsError::NonFinite {
+        t_s,
+        body,
+        quantity,
+        value,
+    }
 }

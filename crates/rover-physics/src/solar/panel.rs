@@ -221,7 +221,11 @@ pub struct PanelOutput {
 impl Panel {
     /// A panel of `area_m2` > 0 with cell efficiency ηcell ∈ (0, 1].
     pub fn new(area_m2: f64, efficiency: f64, mount: Mount) -> Result<Self> {
-        check("panel_area_m2", area_m2, Range::Open(0.0, f64::INFINITY))?;
+        check(
+            "panel_area_m2",
+            area_m2,
+            Range::OpenClosed(0.0, crate::limits::MAX_PANEL_AREA_M2),
+        )?;
         check("efficiency", efficiency, Range::OpenClosed(0.0, 1.0))?;
         Ok(Self {
             area_m2,

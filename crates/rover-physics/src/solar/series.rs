@@ -260,6 +260,12 @@ pub fn energy_map(
         .iter()
         .map(|&lat| Site::from_degrees(lat.to_degrees().clamp(-90.0, 90.0), longitude_rad.to_degrees()))
         .collect::<Result<_>>()?;
+    crate::limits::within_budget(
+        "step_s",
+        "Sun samples 12 months × latitudes × solar day / step_s",
+        12.0 * sites.len() as f64 * (model.solar_day_s() / step_s).ceil(),
+        crate::limits::MAX_MAP_SAMPLES,
+    )?;
     let mut cells = Vec::with_capacity(12 * sites.len());
     for month in 1..=12u32 {
         let start = UtcDateTime::new(year, month, 1, 0, 0, 0.0)?.to_tt_seconds();

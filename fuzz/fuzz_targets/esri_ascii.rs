@@ -1,0 +1,8 @@
+//! Fuzz target `esri_ascii`: `rover_io::untrusted::parse("esri_ascii", data)` must return, never panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = rover_io::untrusted::parse("esri_ascii", data);
+});

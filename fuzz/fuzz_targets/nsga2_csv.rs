@@ -1,0 +1,8 @@
+//! Fuzz target `nsga2_csv`: `rover_io::untrusted::parse("nsga2_csv", data)` must return, never panic.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+
+fuzz_target!(|data: &[u8]| {
+    let _ = rover_io::untrusted::parse("nsga2_csv", data);
+});
