@@ -16,9 +16,9 @@ pub const MAX_SIM_DURATION_S: f64 = 1.5e6;
 /// convergence study of `docs/dynamics.md` needs; smaller steps only add round-off.
 pub const MIN_SIM_DT_S: f64 = 1e-5;
 
-/// Budget of time steps (duration / dt) of one simulator run: 2·10⁷, about an hour of
-/// computing at the simulator's per-step cost on one core (`cargo bench -p rover-physics
-/// --bench sim`).
+/// Budget of time steps (duration / dt) of one simulator run: 2·10⁷, from about ten minutes
+/// (a plane, 25 µs a step) to half an hour (a height map, 80 µs a step) of computing on one
+/// core (`cargo bench -p rover-physics --bench sim`).
 pub const MAX_SIM_STEPS: f64 = 2e7;
 
 /// Budget of time-series rows (duration / output interval) of one run: 10⁶, about 1 GB in
@@ -48,6 +48,10 @@ pub const MAX_STUDY_DYNAMIC_STEPS: f64 = 1e9;
 
 /// Most points of a one-at-a-time sensitivity sweep and most Morris trajectories: 10⁴.
 pub const MAX_SWEEP_POINTS: usize = 10_000;
+
+/// Budget of operating points of `wheel sweep` (loads × slips × slip angles): 10⁶, about a
+/// minute of load equilibria; each list holds at most 10⁵ values.
+pub const MAX_WHEEL_SWEEP_POINTS: f64 = 1e6;
 
 /// Most Morris levels: 1000, far finer than the 4–8 levels of the method's usual design.
 pub const MAX_MORRIS_LEVELS: usize = 1000;

@@ -160,6 +160,12 @@ pub fn parse_values(flag: &str, spec: &str) -> Result<Vec<f64>> {
     if out.is_empty() {
         bail!("{flag}: no value given");
     }
+    if out.len() > 100_000 {
+        bail!(
+            "{flag}: '{spec}' makes {} values; at most 100000 are allowed",
+            out.len()
+        );
+    }
     Ok(out)
 }
 
@@ -383,6 +389,12 @@ fn sweep(a: &SweepArgs) -> Result<()> {
     for &w in &setup.loads {
         rover_physics::error::positive("load_n", w).context("--load")?;
     }
+    rover_physics::limits::within_budget(
+        "--load, --slip, --slip-angle-deg",
+        "sweep points loads × slips × slip angles",
+        setup.loads.len() as f64 * setup.slips.len() as f64 * setup.slip_angles_deg.len() as f64,
+        rover_physics::limits::MAX_WHEEL_SWEEP_POINTS,
+    )?;
     let mut t = Table::new(COLUMNS);
     let mut points = Vec::new();
     for &load in &setup.loads {

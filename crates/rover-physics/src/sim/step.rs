@@ -141,3 +141,34 @@ pub(super) fn non_finite(model: &RoverModel, t_s: f64, k: usize, value: f64) -> 
         value,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rover::RoverParams;
+    use nalgebra::Rotation3;
+
+    /// Issue C: a NaN state looped forever in the rotation's renormalization; now the
+    /// rotation comes back at once and the step's check names the time, body and quantity.
+    #[test]
+    fn regression_c_a_nan_state_stops_the_run_naming_time_body_and_quantity() {
+        let r =
+            super::super::dynamics::integrate_rotation(&Rotation3::identity(), &Vector3::new(f64::NAN, 0.0, 0.0), 0.05);
+        assert!(r.matrix().iter().any(|x| x.is_nan()));
+        let rover = RoverParams::reference().build().unwrap();
+        let model = RoverModel::new(&rover);
+        let e = non_finite(&model, 12.5, 1, f64::NAN).to_string();
+        assert_eq!(
+            e,
+            "simulation stopped at t = 12.5 s: the angular velocity y [rad/s] of the chassis is NaN"
+        );
+        let last = 6 + model.tree.n_joints - 1;
+        let e = non_finite(&model, 0.1, last, f64::INFINITY).to_string();
+        assert!(
+            e.contains("spin rate") && e.contains("of the wheel") && e.contains("inf"),
+            "{e}"
+        );
+        let e = non_finite(&model, 0.1, 4, -f64::INFINITY).to_string();
+        assert!(e.contains("velocity y [m/s] of the chassis is -inf"), "{e}");
+    }
+}
