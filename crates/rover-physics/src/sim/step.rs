@@ -93,6 +93,9 @@ pub(super) fn advance(
     v[3] += corr.x;
     v[4] += corr.y;
     v[5] += corr.z;
+    if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+        return Err(non_finite(model, step as f64 * dt, k, v[k]));
+    }
     let lin = Vector3::new(v[3], v[4], v[5]);
     let w_new = Vector3::new(v[0], v[1], v[2]);
     let distance = (lin.x * dt).hypot(lin.y * dt);
@@ -101,12 +104,71 @@ pub(super) fn advance(
     for j in 0..tree.n_joints {
         q.joints[j] += v[6 + j] * dt;
     }
-    if !v.iter().all(|x| x.is_finite()) || !q.base_pos.iter().all(|x| x.is_finite()) {
-        return Err(PhysicsError::NoConvergence {
-            what: "rover dynamics (state became non-finite)".into(),
-            iterations: step,
-            residual: f64::NAN,
+    if let Some(k) = q.base_pos.iter().position(|x| !x.is_finite()) {
+        return Err(PhysicsError::NonFinite {
+            t_s: (step + 1) as f64 * dt,
+            body: "chassis".into(),
+            quantity: format!("position {} [m]", ["x", "y", "z"][k]),
+            value: q.base_pos[k],
+        });
+    }
+    if let Some(x) = q.base_rot.matrix().iter().find(|x| !x.is_finite()) {
+        return Err(PhysicsError::NonFinite {
+            t_s: (step + 1) as f64 * dt,
+            body: "chassis".into(),
+            quantity: "orientation".into(),
+            value: *x,
         });
     }
     Ok(distance)
+}
+
+/// The error for generalized velocity `k` of the model turning non-finite at `t_s`: the
+/// base's angular and linear velocities (0–5), the suspension coordinates, the wheel spins.
+pub(super) fn non_finite(model: &RoverModel, t_s: f64, k: usize, value: f64) -> PhysicsError {
+    let axis = ["x", "y", "z"];
+    let ns = model.n_suspension;
+    let (body, quantity) = match k {
+        0..=2 => ("chassis".to_string(), format!("angular velocity {} [rad/s]", axis[k])),
+        3..=5 => ("chassis".to_string(), format!("velocity {} [m/s]", axis[k - 3])),
+        _ if k < 6 + ns => (format!("suspension link {}", k - 5), "joint rate [rad/s]".to_string()),
+        _ => (format!("wheel {}", k - 5 - ns), "spin rate [rad/s]".to_string()),
+    };
+    PhysicsError::NonFinite {
+        t_s,
+        body,
+        quantity,
+        value,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rover::RoverParams;
+    use nalgebra::Rotation3;
+
+    /// Issue C: a NaN state looped forever in the rotation's renormalization; now the
+    /// rotation comes back at once and the step's check names the time, body and quantity.
+    #[test]
+    fn regression_c_a_nan_state_stops_the_run_naming_time_body_and_quantity() {
+        let r =
+            super::super::dynamics::integrate_rotation(&Rotation3::identity(), &Vector3::new(f64::NAN, 0.0, 0.0), 0.05);
+        assert!(r.matrix().iter().any(|x| x.is_nan()));
+        let rover = RoverParams::reference().build().unwrap();
+        let model = RoverModel::new(&rover);
+        let e = non_finite(&model, 12.5, 1, f64::NAN).to_string();
+        assert_eq!(
+            e,
+            "simulation stopped at t = 12.5 s: the angular velocity y [rad/s] of the chassis is NaN"
+        );
+        let last = 6 + model.tree.n_joints - 1;
+        let e = non_finite(&model, 0.1, last, f64::INFINITY).to_string();
+        assert!(
+            e.contains("spin rate") && e.contains("of the wheel") && e.contains("inf"),
+            "{e}"
+        );
+        let e = non_finite(&model, 0.1, 4, -f64::INFINITY).to_string();
+        assert!(e.contains("velocity y [m/s] of the chassis is -inf"), "{e}");
+    }
 }
