@@ -197,17 +197,17 @@ pub fn calibrate<'py>(
                 "grousers[{i}] = {g}: a count must be a whole number ≥ 0"
             )));
         }
-        pts.push(TestPoint {
-            radius_m: c[0][i],
-            width_m: c[1][i],
-            grousers: g as u32,
-            grouser_height_m: c[8][i],
-            load_n: c[2][i],
-            slip: c[3][i],
-            sinkage_m: opt(c[4][i]),
-            drawbar_pull_n: opt(c[5][i]),
-            torque_nm: opt(c[6][i]),
-        });
+        pts.push(TestPoint::new(
+            c[0][i],
+            c[1][i],
+            g as u32,
+            c[8][i],
+            c[2][i],
+            c[3][i],
+            opt(c[4][i]),
+            opt(c[5][i]),
+            opt(c[6][i]),
+        ));
     }
     let params: Vec<CalibParam> = fit
         .iter()

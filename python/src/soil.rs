@@ -62,10 +62,11 @@ impl Soil {
     /// law: "bekker" σ = (kc/b + kφ) zⁿ with `kc` [N m^-(n+1)] and `kphi` [N m^-(n+2)];
     /// "reece" σ = (c k'c + γ b k'φ)(z/b)ⁿ with `kc_prime`, `kphi_prime` [-];
     /// "lumped" σ = keq zⁿ with `keq` [N m^-(n+2)]. n ∈ (0, 3); c ≥ 0 Pa; φ ∈ (0, 90) deg;
-    /// Kx, Ky > 0 m (Ky defaults to Kx); ρ > 0 kg m⁻³.
+    /// Kx, Ky > 0 m (Ky defaults to Kx); ρ > 0 kg m⁻³; test_gravity_m_s2: the gravity of the
+    /// soil's own tests (a Bekker kφ scales with it; default: none, used as given).
     #[new]
     #[pyo3(signature = (*, name, law, n, cohesion_pa, friction_angle_deg, shear_modulus_x_m, bulk_density_kg_m3,
-        kc=None, kphi=None, kc_prime=None, kphi_prime=None, keq=None, shear_modulus_y_m=None, source=String::new()))]
+        kc=None, kphi=None, kc_prime=None, kphi_prime=None, keq=None, shear_modulus_y_m=None, source=String::new(), test_gravity_m_s2=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         name: String,
@@ -82,6 +83,7 @@ impl Soil {
         keq: Option<f64>,
         shear_modulus_y_m: Option<f64>,
         source: String,
+        test_gravity_m_s2: Option<f64>,
     ) -> PyResult<Self> {
         let need = |v: Option<f64>, key: &str| v.ok_or_else(|| errors::value(format!("law = \"{law}\" needs {key}")));
         let unused = |given: &[(&str, Option<f64>)]| -> PyResult<()> {
@@ -133,6 +135,7 @@ impl Soil {
             shear_modulus_x_m,
             shear_modulus_y_m,
             bulk_density_kg_m3,
+            test_gravity_m_s2,
             pressure_sinkage,
         };
         Ok(Soil {

@@ -17,7 +17,7 @@ use rover_physics::wheel::{
 /// a0, a1: θm = (a0 + a1 λ) θf (defaults 0.4, 0.15, Ishigami et al. 2007);
 /// rebound_ratio κ: θr = −acos(1 − κ hs/r) (default 0);
 /// slip_sinkage_n1: n = n0 + n1 λ (Ding et al. 2011; default 0);
-/// shear: "independent" (the seed's eqs. 12–13) or "resultant";
+/// shear: "resultant" (default; within Mohr–Coulomb at a slip angle) or "independent" (the seed's eqs. 12–13);
 /// nodes: Gauss–Legendre nodes per segment, 2–512 (default 8);
 /// bulldozing: side-face bulldozing in the lateral force (default True).
 /// They are checked against the soil where a `Wheel` is built.
@@ -30,7 +30,7 @@ pub struct Contact {
 #[pymethods]
 impl Contact {
     #[new]
-    #[pyo3(signature = (*, a0=0.4, a1=0.15, rebound_ratio=0.0, slip_sinkage_n1=0.0, shear="independent", nodes=8, bulldozing=true))]
+    #[pyo3(signature = (*, a0=0.4, a1=0.15, rebound_ratio=0.0, slip_sinkage_n1=0.0, shear="resultant", nodes=8, bulldozing=true))]
     fn new(
         a0: f64,
         a1: f64,
@@ -58,6 +58,7 @@ impl Contact {
                 shear,
                 nodes,
                 bulldozing,
+                ..ContactParams::default()
             },
         })
     }

@@ -120,7 +120,7 @@ fn sweep_writes_csv_with_the_documented_header_and_reports_buried_points() {
     let mut lines = text.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "slip,slip_angle_deg,load_n,sinkage_m,entry_angle_deg,max_stress_angle_deg,exit_angle_deg,\
+        "slip,slip_angle_deg,load_n,sinkage_m,rim_sinkage_m,entry_angle_deg,max_stress_angle_deg,exit_angle_deg,\
          drawbar_pull_n,lateral_force_n,normal_force_n,torque_nm,moment_x_nm,moment_z_nm,dp_per_w,iterations,status"
     );
     let rows: Vec<&str> = lines.collect();

@@ -23,17 +23,17 @@ fn points() -> Vec<TestPoint> {
         .map(|l| {
             let c: Vec<Option<f64>> = l.split(',').map(|s| s.trim().parse().ok()).collect();
             assert_eq!(c.len(), 9, "{l}");
-            TestPoint {
-                radius_m: c[0].unwrap(),
-                width_m: c[1].unwrap(),
-                grousers: c[2].unwrap() as u32,
-                grouser_height_m: c[3].unwrap(),
-                load_n: c[4].unwrap(),
-                slip: c[5].unwrap(),
-                sinkage_m: c[6],
-                drawbar_pull_n: c[7],
-                torque_nm: c[8],
-            }
+            TestPoint::new(
+                c[0].unwrap(),
+                c[1].unwrap(),
+                c[2].unwrap() as u32,
+                c[3].unwrap(),
+                c[4].unwrap(),
+                c[5].unwrap(),
+                c[6],
+                c[7],
+                c[8],
+            )
         })
         .collect()
 }
@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
         soil: preset("kls1").unwrap(),
         contact: ContactParams::default(),
         gravity_m_s2: 9.81,
-        grouser_thickness_m: 0.002,
+        grouser_thickness_m: 0.0,
         weights: Weights::default(),
     };
     let mut g = c.benchmark_group("calibrate");
@@ -72,6 +72,20 @@ fn bench(c: &mut Criterion) {
             b.iter(|| cal.run(black_box(&pts), black_box(&params)).unwrap())
         });
     }
+    g.finish();
+    // A posterior of 10 000 samples of (K, n1) on the seed testbed, from the fit.
+    let params = [CalibParam::ShearModulus, CalibParam::SlipSinkageN1];
+    let r = cal.run(&pts, &params).unwrap();
+    let start: Vec<f64> = r.fit.params.iter().map(|p| p.value).collect();
+    let opts = rover_design::posterior::PosteriorOptions {
+        samples: 10_000,
+        ..Default::default()
+    };
+    let mut g = c.benchmark_group("posterior");
+    g.sample_size(10);
+    g.bench_function("seed_testbed_K_n1_10000", |b| {
+        b.iter(|| cal.posterior(black_box(&pts), &params, &start, opts).unwrap())
+    });
     g.finish();
 }
 

@@ -6,7 +6,9 @@ pub mod calibrate;
 pub mod error;
 pub mod fit;
 pub mod moo;
+pub mod posterior;
 pub mod study;
 pub mod testbed;
+pub mod validate;
 
 pub use error::{DesignError, Result};

@@ -2,14 +2,18 @@
 //!
 //! CSV columns, with a header: `radius_m,width_m,grousers,grouser_height_m,load_n,slip,
 //! sinkage_m,drawbar_pull_n,torque_nm`. The three measurement columns may have empty cells
-//! where a quantity was not measured; every row needs at least one measurement.
+//! where a quantity was not measured; every row needs at least one measurement. Optional
+//! columns: `grouser_thickness_m` (lug thickness of the wheel), `sinkage_kind` (`tip`, the
+//! deepest point, or `rim`, the rim between the lugs; default `tip`) and `group` (a label
+//! for leave-one-group-out validation; default: the wheel geometry). Any other column is
+//! an error.
 //!
 //! The calibrated model is written as a wheel file ([`crate::WheelFile`]) with its
 //! `[contact]`, `[soil]` and `[calibration]` tables, so that `--wheel-file` reads it back.
 
 use crate::csv_table::{Column, Sign, read_table};
 use crate::error::{IoError, Result, read_text};
-use rover_design::calibrate::TestPoint;
+use rover_design::calibrate::{SinkageKind, TestPoint};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -25,11 +29,61 @@ const COLUMNS: [Column; 9] = [
     Column::optional("torque_nm", Sign::Any),
 ];
 
+/// The optional columns besides [`COLUMNS`].
+const EXTRA: [&str; 3] = ["grouser_thickness_m", "sinkage_kind", "group"];
+
+/// The header and the records of the text, with their lines: for the optional and text
+/// columns that the numeric table reader does not read.
+fn text_columns(text: &str, path: &Path) -> Result<(Vec<String>, Vec<csv::StringRecord>)> {
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes());
+    let bad = |e: csv::Error| IoError::Data {
+        path: path.to_path_buf(),
+        line: 1,
+        message: e.to_string(),
+    };
+    let header: Vec<String> = rdr.headers().map_err(bad)?.iter().map(str::to_string).collect();
+    let records = rdr.records().collect::<std::result::Result<Vec<_>, _>>().map_err(bad)?;
+    Ok((header, records))
+}
+
+/// Line of the header: the first line that is neither empty nor a comment.
+fn header_line(text: &str) -> usize {
+    text.lines()
+        .position(|l| {
+            let t = l.trim();
+            !t.is_empty() && !t.starts_with('#')
+        })
+        .map_or(1, |i| i + 1)
+}
+
 /// Parse single-wheel test CSV text; `path` names the file in errors.
 pub fn parse_test_points(text: &str, path: &Path) -> Result<Vec<TestPoint>> {
-    read_table(text, path, COLUMNS)?
-        .into_iter()
-        .map(|r| {
+    let rows = read_table(text, path, COLUMNS)?;
+    let (header, records) = text_columns(text, path)?;
+    for (i, h) in header.iter().enumerate() {
+        if !COLUMNS.iter().any(|c| c.name == h) && !EXTRA.contains(&h.as_str()) {
+            return Err(IoError::Data {
+                path: path.to_path_buf(),
+                line: header_line(text),
+                message: format!(
+                    "unknown column '{h}' (column {}); known: {}, {}",
+                    i + 1,
+                    COLUMNS.iter().map(|c| c.name).collect::<Vec<_>>().join(", "),
+                    EXTRA.join(", ")
+                ),
+            });
+        }
+    }
+    let col = |name: &str| header.iter().position(|h| h == name);
+    let (thick_col, kind_col, group_col) = (col(EXTRA[0]), col(EXTRA[1]), col(EXTRA[2]));
+    rows.into_iter()
+        .zip(records)
+        .map(|(r, rec)| {
             let c = r.cells;
             let err = |message: String| IoError::Data {
                 path: path.to_path_buf(),
@@ -53,6 +107,28 @@ pub fn parse_test_points(text: &str, path: &Path) -> Result<Vec<TestPoint>> {
                     "no measurement: give at least one of sinkage_m, drawbar_pull_n, torque_nm".into(),
                 ));
             }
+            let cell = |k: Option<usize>| k.and_then(|k| rec.get(k)).filter(|v| !v.is_empty());
+            let grouser_thickness_m = match cell(thick_col) {
+                None => None,
+                Some(v) => match v.parse::<f64>() {
+                    Ok(t) if t.is_finite() && t > 0.0 => Some(t),
+                    _ => {
+                        return Err(err(format!(
+                            "column 'grouser_thickness_m' (column {}): '{v}' is not a number > 0",
+                            thick_col.unwrap_or(0) + 1
+                        )));
+                    }
+                },
+            };
+            let sinkage_kind = match cell(kind_col) {
+                None => SinkageKind::Tip,
+                Some(v) => SinkageKind::parse(v).ok_or_else(|| {
+                    err(format!(
+                        "column 'sinkage_kind' (column {}): '{v}' is not a sinkage the model gives (valid: tip, rim)",
+                        kind_col.unwrap_or(0) + 1
+                    ))
+                })?,
+            };
             Ok(TestPoint {
                 radius_m: c[0].unwrap_or(0.0),
                 width_m: c[1].unwrap_or(0.0),
@@ -63,6 +139,9 @@ pub fn parse_test_points(text: &str, path: &Path) -> Result<Vec<TestPoint>> {
                 sinkage_m: c[6],
                 drawbar_pull_n: c[7],
                 torque_nm: c[8],
+                grouser_thickness_m,
+                sinkage_kind,
+                group: cell(group_col).unwrap_or("").to_string(),
             })
         })
         .collect()
@@ -122,6 +201,44 @@ pub struct CalibrationRecord {
     /// Warnings of the fit.
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// Parameters that ended within 1 % of a bound of their valid range.
+    #[serde(default)]
+    pub at_bound: Vec<String>,
+    /// Parameters that ended outside their plausible range.
+    #[serde(default)]
+    pub implausible: Vec<String>,
+    /// Notes (measurements of zero left out of the relative errors).
+    #[serde(default)]
+    pub notes: Vec<String>,
+    /// Correlation matrix of the fitted parameters, row by row in the order of `fitted`.
+    #[serde(default)]
+    pub correlation: Vec<Vec<f64>>,
+    /// The combination of parameters the data determine least.
+    #[serde(default)]
+    pub least_determined: String,
+    /// Posterior summaries, where `--posterior` drew samples.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub posterior: Vec<PosteriorRecord>,
+}
+
+/// Posterior summary of one sampled quantity.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PosteriorRecord {
+    /// Name.
+    pub name: String,
+    /// Unit.
+    pub unit: String,
+    /// Mean.
+    pub mean: f64,
+    /// Standard deviation.
+    pub sd: f64,
+    /// 5 % quantile.
+    pub q05: f64,
+    /// Median.
+    pub q50: f64,
+    /// 95 % quantile.
+    pub q95: f64,
 }
 
 /// The errors before and after, one row per quantity.

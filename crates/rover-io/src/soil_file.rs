@@ -8,6 +8,7 @@
 //! shear_modulus_x_m = 0.0017
 //! shear_modulus_y_m = 0.0017      # optional, defaults to shear_modulus_x_m
 //! bulk_density_kg_m3 = 1756.0
+//! test_gravity_m_s2 = 9.81        # optional: gravity of the soil's own tests
 //!
 //! [pressure_sinkage]
 //! law = "lumped"                  # lumped | bekker | reece
@@ -71,6 +72,10 @@ pub struct SoilFile {
     pub shear_modulus_y_m: Option<f64>,
     /// ρ \[kg m⁻³\].
     pub bulk_density_kg_m3: f64,
+    /// Gravity of the soil's own tests \[m s⁻²\]; absent: the parameters hold at the
+    /// gravity of use as they stand. A Bekker kφ scales with it (docs/soil.md).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test_gravity_m_s2: Option<f64>,
     /// The pressure–sinkage law.
     pub pressure_sinkage: PressureSinkageFile,
 }
@@ -98,6 +103,7 @@ impl From<&SoilParams> for SoilFile {
             shear_modulus_x_m: p.shear_modulus_x_m,
             shear_modulus_y_m: Some(p.shear_modulus_y_m),
             bulk_density_kg_m3: p.bulk_density_kg_m3,
+            test_gravity_m_s2: p.test_gravity_m_s2,
             pressure_sinkage,
         }
     }
@@ -128,6 +134,7 @@ impl SoilFile {
             shear_modulus_x_m: self.shear_modulus_x_m,
             shear_modulus_y_m: self.shear_modulus_y_m.unwrap_or(self.shear_modulus_x_m),
             bulk_density_kg_m3: self.bulk_density_kg_m3,
+            test_gravity_m_s2: self.test_gravity_m_s2,
         }
     }
 
@@ -161,9 +168,33 @@ impl SoilFile {
     }
 }
 
-/// Read and validate a soil file.
+/// Read and validate a soil file. A wheel file with a `[soil]` table, such as the calibrated
+/// model `rover-mdo wheel calibrate` writes, is read as its `[soil]`; see
+/// [`load_soil_with_contact`] for its `[contact]` too.
 pub fn load_soil(path: &Path) -> Result<Soil> {
-    SoilFile::parse(&read_text(path)?, path)
+    load_soil_with_contact(path).map(|(s, _)| s)
+}
+
+/// Whether TOML text is a wheel file with a `[soil]` table rather than a soil file: it has
+/// a `soil` table and no top-level `pressure_sinkage`.
+fn is_wheel_file_with_soil(text: &str) -> bool {
+    text.parse::<toml::Table>()
+        .is_ok_and(|t| t.get("soil").is_some_and(toml::Value::is_table) && !t.contains_key("pressure_sinkage"))
+}
+
+/// Read and validate a soil file, or the `[soil]` of a wheel file with its `[contact]`
+/// table (the calibrated model: fitted contact parameters such as n1 belong with the soil
+/// they were fitted with).
+pub fn load_soil_with_contact(path: &Path) -> Result<(Soil, Option<crate::ContactFile>)> {
+    let text = read_text(path)?;
+    if is_wheel_file_with_soil(&text) {
+        let w = crate::WheelFile::parse(&text, path)?;
+        let soil = w.soil.as_ref().map(|s| s.validate(path)).transpose()?;
+        if let Some(soil) = soil {
+            return Ok((soil, Some(w.contact)));
+        }
+    }
+    Ok((SoilFile::parse(&text, path)?, None))
 }
 
 #[cfg(test)]

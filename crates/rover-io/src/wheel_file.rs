@@ -19,13 +19,18 @@
 //! a1 = 0.15
 //! rebound_ratio = 0.0
 //! slip_sinkage_n1 = 0.0         # n = n0 + n1 slip (Ding et al. 2011)
-//! shear = "independent"         # or "resultant"
+//! shear = "resultant"           # or "independent" (the seed's form)
 //! nodes = 8                     # Gauss-Legendre nodes per segment
 //! bulldozing = true
+//! interface_friction_angle_deg = 22.0   # optional: rim-soil friction δ (smooth rims)
+//! adhesion_pa = 0.0                     # optional: rim-soil adhesion ca (with δ)
+//! rut_memory = false                    # rear wheels in the front wheels' ruts (Wong)
+//! rut_k0_n_m3 = 0.0                     # unload-reload slope ku = k0 + Au zu
+//! rut_au_n_m4 = 5.03e8
 //! ```
 
 use crate::error::{Result, parse_toml, read_text};
-use rover_physics::wheel::{ContactParams, ShearMode};
+use rover_physics::wheel::{ContactParams, Interface, RepetitiveLoading, ShearMode};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -83,6 +88,21 @@ pub struct ContactFile {
     /// Side-face bulldozing on or off.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub bulldozing: Option<bool>,
+    /// Wheel–soil interface friction angle δ \[deg\]; absent: no interface limit.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface_friction_angle_deg: Option<f64>,
+    /// Wheel–soil adhesion ca \[Pa\], with δ (default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adhesion_pa: Option<f64>,
+    /// Rut memory: rear wheels run in the ruts of the front wheels (default false).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rut_memory: Option<bool>,
+    /// k0 of Wong's unload–reload slope ku = k0 + Au zu \[N m⁻³\] (default: LETE sand, 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rut_k0_n_m3: Option<f64>,
+    /// Au of Wong's unload–reload slope \[N m⁻⁴\] (default: LETE sand, 5.03e8).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rut_au_n_m4: Option<f64>,
 }
 
 impl ContactFile {
@@ -98,6 +118,46 @@ impl ContactFile {
             shear: self.shear.map_or(d.shear, Into::into),
             nodes: self.nodes.unwrap_or(d.nodes),
             bulldozing: self.bulldozing.unwrap_or(d.bulldozing),
+            interface: match (self.interface_friction_angle_deg, self.adhesion_pa) {
+                (Some(delta), ca) => Some(Interface {
+                    friction_angle_rad: delta.to_radians(),
+                    adhesion_pa: ca.unwrap_or(0.0),
+                }),
+                // Adhesion alone: τi = ca.
+                (None, Some(ca)) => Some(Interface {
+                    friction_angle_rad: 0.0,
+                    adhesion_pa: ca,
+                }),
+                (None, None) => d.interface,
+            },
+            rut_memory: if self.rut_memory.unwrap_or(false) || self.rut_k0_n_m3.is_some() || self.rut_au_n_m4.is_some()
+            {
+                let w = RepetitiveLoading::default();
+                Some(RepetitiveLoading {
+                    k0_n_m3: self.rut_k0_n_m3.unwrap_or(w.k0_n_m3),
+                    au_n_m4: self.rut_au_n_m4.unwrap_or(w.au_n_m4),
+                })
+            } else {
+                d.rut_memory
+            },
+        }
+    }
+
+    /// Each parameter from `self` where given, else from `other`.
+    pub fn or(&self, other: &ContactFile) -> ContactFile {
+        ContactFile {
+            a0: self.a0.or(other.a0),
+            a1: self.a1.or(other.a1),
+            rebound_ratio: self.rebound_ratio.or(other.rebound_ratio),
+            slip_sinkage_n1: self.slip_sinkage_n1.or(other.slip_sinkage_n1),
+            shear: self.shear.or(other.shear),
+            nodes: self.nodes.or(other.nodes),
+            bulldozing: self.bulldozing.or(other.bulldozing),
+            interface_friction_angle_deg: self.interface_friction_angle_deg.or(other.interface_friction_angle_deg),
+            adhesion_pa: self.adhesion_pa.or(other.adhesion_pa),
+            rut_memory: self.rut_memory.or(other.rut_memory),
+            rut_k0_n_m3: self.rut_k0_n_m3.or(other.rut_k0_n_m3),
+            rut_au_n_m4: self.rut_au_n_m4.or(other.rut_au_n_m4),
         }
     }
 
@@ -111,6 +171,11 @@ impl ContactFile {
             shear: Some(p.shear.into()),
             nodes: Some(p.nodes),
             bulldozing: Some(p.bulldozing),
+            interface_friction_angle_deg: p.interface.map(|i| i.friction_angle_rad.to_degrees()),
+            adhesion_pa: p.interface.map(|i| i.adhesion_pa),
+            rut_memory: Some(p.rut_memory.is_some()),
+            rut_k0_n_m3: p.rut_memory.map(|r| r.k0_n_m3),
+            rut_au_n_m4: p.rut_memory.map(|r| r.au_n_m4),
         }
     }
 }

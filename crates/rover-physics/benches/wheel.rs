@@ -1,9 +1,10 @@
 //! Hot paths of the wheel model: one force evaluation at a given sinkage, and one
-//! load-equilibrium solve, cold and warm-started. Seed testbed wheel on KLS-1.
+//! load-equilibrium solve, cold and warm-started; one force evaluation with rut memory.
+//! Seed testbed wheel on KLS-1.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rover_physics::soil::preset;
-use rover_physics::wheel::{ContactParams, Grousers, WheelGeometry, WheelTerrain};
+use rover_physics::wheel::{ContactParams, Grousers, RepetitiveLoading, WheelGeometry, WheelTerrain};
 use std::hint::black_box;
 
 fn model(grousers: bool) -> WheelTerrain {
@@ -38,6 +39,27 @@ fn bench(c: &mut Criterion) {
     });
     g.bench_function("forces/grousers", |b| {
         b.iter(|| lugged.forces(black_box(hl), black_box(0.5), black_box(0.0)))
+    });
+    // Rut memory: the rear wheel in the rut of the front wheel at the same load and slip.
+    let rut_model = WheelTerrain::new(
+        WheelGeometry::smooth(0.06, 0.10).unwrap(),
+        preset("kls1").unwrap(),
+        ContactParams {
+            rut_memory: Some(RepetitiveLoading::default()),
+            ..ContactParams::default()
+        },
+        9.81,
+    )
+    .unwrap();
+    let front = rut_model.equilibrium(48.0, 0.5, 0.0, None).unwrap();
+    let rut = rut_model.rut_left(&front.forces, 0.5, None);
+    let hr = rut_model
+        .equilibrium_in_rut(48.0, 0.5, 0.0, None, Some(&rut))
+        .unwrap()
+        .forces
+        .sinkage_m;
+    g.bench_function("forces/smooth_in_rut", |b| {
+        b.iter(|| rut_model.forces_in_rut(black_box(hr), black_box(0.5), black_box(0.0), Some(black_box(&rut))))
     });
     g.bench_function("equilibrium/cold", |b| {
         b.iter(|| smooth.equilibrium(black_box(48.0), black_box(0.5), 0.0, None).unwrap())

@@ -33,7 +33,7 @@ fn lugged(r: f64, b: f64, count: u32, h: f64, t: f64) -> WheelGeometry {
 /// wheels sink 2–5 % of their radius), slip from −0.5 (braking) to 0.9, slip angles 0
 /// and ±0.3 rad, smooth and lugged wheels, on four soils of both pressure–sinkage laws.
 /// Errors are relative to the natural scales of the contact: forces against the largest
-/// reference force (Fz, or Fy where it is larger), moments against rs times that force.
+/// reference force (Fz, or Fy or Fx where it is larger), moments against rs times that force.
 /// (Fx and Ty pass through zero near zero slip, where a relative error has no meaning.)
 #[test]
 fn default_quadrature_converges_to_a_512_node_reference_within_0_1_percent() {
@@ -60,7 +60,10 @@ fn default_quadrature_converges_to_a_512_node_reference_within_0_1_percent() {
                         for beta in [0.0, 0.3, -0.3] {
                             let a = m.forces(hs, slip, beta);
                             let e = mr.forces(hs, slip, beta);
-                            let force = e.fz_n.abs().max(e.fy_n.abs());
+                            // Under hard braking a cohesive soil can lift a lightly loaded wheel
+                            // (Fz ≈ 0, see regression_braking_on_a_cohesive_soil_can_lift_a_small_wheel)
+                            // while the pull is not small: the largest force is the scale.
+                            let force = e.fz_n.abs().max(e.fy_n.abs()).max(e.fx_n.abs());
                             let moment = g.outer_radius_m() * force;
                             let pairs = [
                                 (a.fx_n, e.fx_n, force),
@@ -179,9 +182,10 @@ fn forces_match_a_brute_force_integration_of_eqs_8_to_18() {
 /// normal force the model computes: central differences with a step of 1e-4 hs agree to
 /// 1e-5 relative (their truncation error is below 1e-6 here; at steps near 1e-6 hs
 /// rounding takes over). Smooth and lugged wheels, with and without rim contact, rebound 0
-/// and 0.3, driving and braking, with and without a slip angle. Under a shear reversal, and
-/// for the resultant shear with a slip angle, there is no rate (the equilibrium falls back
-/// to secant steps).
+/// and 0.3, driving and braking, with and without a slip angle, both shear laws. Under a
+/// shear reversal there is no rate (the equilibrium falls back to secant steps). Where the
+/// braking contact is at the onset of a reversal, θf = acos(1/q) with q = vx/(rω) (hs/r = 0.1
+/// at λ = −0.1 here), Fz has a kink in hs and a central difference straddles it: skipped.
 #[test]
 fn load_rate_is_the_derivative_of_the_normal_force() {
     let wheels = [
@@ -191,9 +195,14 @@ fn load_rate_is_the_derivative_of_the_normal_force() {
     let mut compared = 0;
     for soil_name in ["kls1", "kls1-bevameter", "lunar-nominal", "dry-sand"] {
         for g in wheels {
-            for rebound in [0.0, 0.3] {
+            for (rebound, shear) in [
+                (0.0, ShearMode::Resultant),
+                (0.3, ShearMode::Resultant),
+                (0.0, ShearMode::Independent),
+            ] {
                 let contact = ContactParams {
                     rebound_ratio: rebound,
+                    shear,
                     ..ContactParams::default()
                 };
                 let m = WheelTerrain::new(g, preset(soil_name).unwrap(), contact, 1.625).unwrap();
@@ -203,6 +212,11 @@ fn load_rate_is_the_derivative_of_the_normal_force() {
                             let (f, rate) = m.forces_and_load_rate(hs, slip, beta);
                             assert_eq!(f, m.forces(hs, slip, beta));
                             let Some(rate) = rate else { continue };
+                            let q = wheel::velocity_ratio(slip);
+                            let onset = (1.0 - hs / g.outer_radius_m() - 1.0 / q).abs() < 1e-3;
+                            if slip < 0.0 && onset {
+                                continue;
+                            }
                             let e = 1e-4 * hs;
                             let fd =
                                 (m.forces(hs + e, slip, beta).fz_n - m.forces(hs - e, slip, beta).fz_n) / (2.0 * e);
@@ -218,16 +232,16 @@ fn load_rate_is_the_derivative_of_the_normal_force() {
         }
     }
     assert!(compared > 500, "only {compared} points had a rate");
-    // θf = 60° under slip −0.5: jx changes sign inside the contact.
+    // θf = 60° under slip −0.4 (θc = acos(1/q) = 53°): jx changes sign inside the contact.
     let m = smooth(0.06, 0.10, kls1(), 1.625);
-    assert_eq!(m.forces_and_load_rate(0.03, -0.5, 0.0).1, None);
+    assert_eq!(m.forces_and_load_rate(0.03, -0.4, 0.0).1, None);
     let resultant = ContactParams {
         shear: ShearMode::Resultant,
         ..ContactParams::default()
     };
     let m = WheelTerrain::new(wheels[0], kls1(), resultant, 1.625).unwrap();
     assert!(m.forces_and_load_rate(0.003, 0.3, 0.0).1.is_some());
-    assert_eq!(m.forces_and_load_rate(0.003, 0.3, 0.2).1, None);
+    assert!(m.forces_and_load_rate(0.003, 0.3, 0.2).1.is_some());
 }
 
 #[test]

@@ -5,7 +5,7 @@ use clap::Args;
 use rover_design::calibrate::{CalibParam, Calibration, Quantity, TestPoint, Weights, predict};
 use rover_io::calibration_data::{CalibrationRecord, FittedValue, QuantityErrorRecord, read_test_points};
 use rover_io::plot::{Figure, LineChart, Series, Style};
-use rover_io::{ContactFile, SoilFile, Table, WheelFile};
+use rover_io::{Cell, ContactFile, SoilFile, Table, WheelFile};
 use rover_physics::wheel::ContactParams;
 use std::path::{Path, PathBuf};
 
@@ -31,18 +31,31 @@ pub struct CalibrateArgs {
     /// Gravity of the tests [m/s²] (default 9.81, an Earth testbed).
     #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
     gravity: f64,
-    /// Grouser thickness for lugged test wheels [m].
-    #[arg(long, default_value_t = 0.002, allow_hyphen_values = true)]
-    grouser_thickness: f64,
+    /// Grouser thickness for lugged test wheels whose data give none (column
+    /// grouser_thickness_m) [m]. No default, as in `rover-mdo wheel`: a lugged wheel needs
+    /// its thickness.
+    #[arg(long, allow_hyphen_values = true)]
+    grouser_thickness: Option<f64>,
     /// The calibrated model (a wheel file with [soil], [contact] and [calibration]).
     #[arg(long)]
     out: PathBuf,
-    /// Plot model against measurement, before and after (.svg or .png).
+    /// Plot model against measurement, before and after (.svg or .png); with --posterior,
+    /// also the posterior's predictive band over slip.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Draw this many posterior samples of the fitted parameters (affine-invariant
+    /// ensemble sampler, a noise level per quantity, priors over the plausible ranges).
+    #[arg(long)]
+    posterior: Option<usize>,
+    /// Seed of the posterior sampler.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// The posterior samples (CSV); default: --out with the extension .posterior.csv.
+    #[arg(long)]
+    samples_out: Option<PathBuf>,
 }
 
-fn parse_weights(s: &str) -> Result<Weights> {
+pub fn parse_weights(s: &str) -> Result<Weights> {
     let mut w = Weights::default();
     for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (k, v) = part
@@ -74,7 +87,10 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
         None => ContactParams::default(),
     };
     rover_physics::error::positive("gravity_m_s2", a.gravity).context("--gravity")?;
-    rover_physics::error::positive("grouser_thickness_m", a.grouser_thickness).context("--grouser-thickness")?;
+    if let Some(t) = a.grouser_thickness {
+        rover_physics::error::positive("grouser_thickness_m", t).context("--grouser-thickness")?;
+    }
+    let grouser_thickness = a.grouser_thickness.unwrap_or(0.0);
     let params = a
         .fit
         .iter()
@@ -84,7 +100,7 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
         soil,
         contact,
         gravity_m_s2: a.gravity,
-        grouser_thickness_m: a.grouser_thickness,
+        grouser_thickness_m: grouser_thickness,
         weights: parse_weights(&a.weights)?,
     };
     let report = cal.run(&points, &params).context("calibration")?;
@@ -111,10 +127,70 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
     print!("{}", ptab.to_text());
     println!("\nError against the measurements, before and after:");
     print!("{}", rover_io::calibration_data::error_table(&report).to_text());
+    let names: Vec<&str> = report.fit.params.iter().map(|p| p.name.as_str()).collect();
+    if names.len() > 1 {
+        let mut ct = Table::new(std::iter::once("correlation").chain(names.iter().copied()));
+        for (n, row) in names.iter().zip(&report.identifiability.correlation) {
+            ct.push(
+                std::iter::once(Cell::from(*n))
+                    .chain(row.iter().map(|&v| Cell::from(v)))
+                    .collect(),
+            );
+        }
+        println!("\nCorrelation of the estimates:");
+        print!("{}", ct.to_text());
+        println!("{}", report.identifiability.describe());
+    }
+    for n in &report.notes {
+        println!("note: {n}");
+    }
     for w in &report.warnings {
         eprintln!("warning: {w}");
     }
 
+    let posterior = match a.posterior {
+        Some(0) => bail!("--posterior = 0 is out of range: valid range is [1, 10000000]"),
+        Some(n) if n > 10_000_000 => bail!("--posterior = {n} is out of range: valid range is [1, 10000000]"),
+        Some(n) => {
+            let start: Vec<f64> = report.fit.params.iter().map(|p| p.value).collect();
+            let opts = rover_design::posterior::PosteriorOptions {
+                samples: n,
+                seed: a.seed,
+                ..Default::default()
+            };
+            let post = cal.posterior(&points, &params, &start, opts).context("posterior")?;
+            let mut st = Table::new(["quantity", "unit", "mean", "sd", "q05", "median", "q95"]);
+            for s in &post.summaries {
+                st.push(vec![
+                    s.name.clone().into(),
+                    s.unit.clone().into(),
+                    s.mean.into(),
+                    s.sd.into(),
+                    s.q05.into(),
+                    s.q50.into(),
+                    s.q95.into(),
+                ]);
+            }
+            println!(
+                "\nPosterior, {} samples (acceptance {:.2}), priors uniform over the plausible ranges:",
+                post.chain.samples.len(),
+                post.chain.acceptance
+            );
+            print!("{}", st.to_text());
+            let mut samples = Table::new(post.names.iter().map(String::as_str).chain(["log_posterior"]));
+            for (x, lp) in post.chain.samples.iter().zip(&post.chain.log_prob) {
+                samples.push(x.iter().map(|&v| Cell::from(v)).chain([Cell::from(*lp)]).collect());
+            }
+            let path = a
+                .samples_out
+                .clone()
+                .unwrap_or_else(|| a.out.with_extension("posterior.csv"));
+            rover_io::error::write_file(&path, samples.to_csv().as_bytes())?;
+            eprintln!("wrote {}", path.display());
+            Some(post)
+        }
+        None => None,
+    };
     let record = CalibrationRecord {
         data: a.data.display().to_string(),
         measurements,
@@ -144,6 +220,28 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
             })
             .collect(),
         warnings: report.warnings.clone(),
+        at_bound: report.at_bound.clone(),
+        implausible: report.implausible.clone(),
+        notes: report.notes.clone(),
+        correlation: report.identifiability.correlation.clone(),
+        least_determined: report.identifiability.describe(),
+        posterior: posterior
+            .as_ref()
+            .map(|p| {
+                p.summaries
+                    .iter()
+                    .map(|s| rover_io::calibration_data::PosteriorRecord {
+                        name: s.name.clone(),
+                        unit: s.unit.clone(),
+                        mean: s.mean,
+                        sd: s.sd,
+                        q05: s.q05,
+                        q50: s.q50,
+                        q95: s.q95,
+                    })
+                    .collect()
+            })
+            .unwrap_or_default(),
     };
     let mut soil_file = SoilFile::from(report.soil.params());
     soil_file.name = format!("{}-calibrated", cal.soil.name());
@@ -162,16 +260,54 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
     rover_io::error::write_file(&a.out, out.to_toml().as_bytes())?;
     eprintln!("wrote {}", a.out.display());
     if let Some(p) = &a.plot {
-        let before = predict(&cal.soil, &cal.contact, a.gravity, a.grouser_thickness, &points)?;
-        let after = predict(&report.soil, &report.contact, a.gravity, a.grouser_thickness, &points)?;
-        parity_plot(p, &points, &before, &after)?;
+        let before = predict(&cal.soil, &cal.contact, a.gravity, grouser_thickness, &points)?;
+        let after = predict(&report.soil, &report.contact, a.gravity, grouser_thickness, &points)?;
+        let band = posterior.as_ref().map(|post| band_curves(&cal, &params, post, &points));
+        parity_plot(p, &points, &before, &after, band.as_deref())?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())
 }
 
-/// Model against measurement for each quantity, before and after, with the line y = x.
-fn parity_plot(path: &Path, points: &[TestPoint], before: &[[f64; 3]], after: &[[f64; 3]]) -> Result<()> {
+/// One wheel's predictive band over slip: (wheel label, slips, [q05, q50, q95] per slip),
+/// and the measurements of that wheel.
+type Band = (String, Vec<f64>, Vec<[[f64; 3]; 3]>, Vec<TestPoint>);
+
+/// The posterior's predictive band of each test wheel (at its load) over slip 0–0.9.
+fn band_curves(
+    cal: &Calibration,
+    params: &[CalibParam],
+    post: &rover_design::posterior::Posterior,
+    points: &[TestPoint],
+) -> Vec<Band> {
+    let mut out: Vec<Band> = Vec::new();
+    for p in points {
+        let key = format!("{} {}", p.group_key(), p.load_n);
+        if out.iter().any(|b| b.0 == key) {
+            continue;
+        }
+        let slips: Vec<f64> = (0..=18).map(|i| 0.05 * i as f64).collect();
+        let sweep: Vec<TestPoint> = slips.iter().map(|&s| TestPoint { slip: s, ..p.clone() }).collect();
+        let band = post.predictive_band(cal, params, &sweep, 200);
+        let measured = points
+            .iter()
+            .filter(|q| format!("{} {}", q.group_key(), q.load_n) == key)
+            .cloned()
+            .collect();
+        out.push((key, slips, band, measured));
+    }
+    out
+}
+
+/// Model against measurement for each quantity, before and after, with the line y = x;
+/// with a posterior, each quantity's predictive band over slip with the measurements.
+fn parity_plot(
+    path: &Path,
+    points: &[TestPoint],
+    before: &[[f64; 3]],
+    after: &[[f64; 3]],
+    band: Option<&[Band]>,
+) -> Result<()> {
     let mut panels = Vec::new();
     for (k, q) in Quantity::ALL.iter().enumerate() {
         let measured = |p: &TestPoint| match q {
@@ -206,6 +342,40 @@ fn parity_plot(path: &Path, points: &[TestPoint], before: &[[f64; 3]], after: &[
         .with_series(Series::new("after", af, Style::Points));
         panels.push(chart);
     }
-    Figure::new("Calibration: model against measurement", panels.len().max(1), panels).save(path)?;
+    let columns = panels.len().max(1);
+    if let Some(band) = band {
+        for (k, q) in Quantity::ALL.iter().enumerate() {
+            let mut chart = LineChart::new(
+                format!("{}: posterior 5-95 % band", q.name()),
+                "slip",
+                q.name().to_string(),
+            );
+            let mut any = false;
+            for (name, slips, b, measured) in band {
+                let line = |qi: usize| -> Vec<(f64, f64)> {
+                    slips
+                        .iter()
+                        .zip(b)
+                        .filter(|(_, v)| v[qi][k].is_finite())
+                        .map(|(&s, v)| (s, v[qi][k]))
+                        .collect()
+                };
+                chart = chart
+                    .with_series(Series::new(format!("{name} median"), line(1), Style::Line))
+                    .with_series(Series::new(format!("{name} 5 %"), line(0), Style::Dashed))
+                    .with_series(Series::new(format!("{name} 95 %"), line(2), Style::Dashed));
+                let pts: Vec<(f64, f64)> = measured
+                    .iter()
+                    .filter_map(|p| q.measured_value(p).map(|y| (p.slip, y)))
+                    .collect();
+                any |= !pts.is_empty();
+                chart = chart.with_series(Series::new(format!("{name} measured"), pts, Style::Points));
+            }
+            if any {
+                panels.push(chart);
+            }
+        }
+    }
+    Figure::new("Calibration: model against measurement", columns, panels).save(path)?;
     Ok(())
 }

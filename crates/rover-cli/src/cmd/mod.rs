@@ -10,6 +10,7 @@ pub mod sim;
 pub mod soil;
 pub mod study;
 pub mod testbed;
+pub mod validate;
 pub mod wheel;
 
 use rover_io::Format;

@@ -27,6 +27,8 @@ enum WheelCommand {
     Sweep(SweepArgs),
     /// Fit wheel–soil model parameters to single-wheel test data.
     Calibrate(super::calibrate::CalibrateArgs),
+    /// The model's error on single-wheel tests, base and cross-validated calibration.
+    Validate(super::validate::ValidateArgs),
 }
 
 #[derive(Debug, Args)]
@@ -93,12 +95,20 @@ pub struct WheelFlags {
     /// Gauss–Legendre nodes per segment (default 8).
     #[arg(long)]
     nodes: Option<usize>,
-    /// How longitudinal and lateral shear combine (default independent, the seed's form).
+    /// How longitudinal and lateral shear combine (default resultant, which keeps the shear
+    /// within Mohr–Coulomb at a slip angle; independent is the seed's form).
     #[arg(long, value_enum)]
     shear: Option<ShearArg>,
     /// Leave side-face bulldozing out of the lateral force.
     #[arg(long)]
     no_bulldozing: bool,
+    /// Wheel–soil interface friction angle δ [deg]: the shear on a smooth rim is at most
+    /// ca + σ tan δ (default: no interface limit).
+    #[arg(long, allow_hyphen_values = true)]
+    interface_friction_angle_deg: Option<f64>,
+    /// Wheel–soil adhesion ca [Pa], with the interface friction angle (default 0).
+    #[arg(long, allow_hyphen_values = true)]
+    adhesion: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     format: FormatArg,
@@ -212,6 +222,13 @@ impl WheelFlags {
             } else {
                 file.contact.bulldozing
             },
+            interface_friction_angle_deg: self
+                .interface_friction_angle_deg
+                .or(file.contact.interface_friction_angle_deg),
+            adhesion_pa: self.adhesion.or(file.contact.adhesion_pa),
+            rut_memory: file.contact.rut_memory,
+            rut_k0_n_m3: file.contact.rut_k0_n_m3,
+            rut_au_n_m4: file.contact.rut_au_n_m4,
         };
         let contact: ContactParams = contact.resolve();
         let gravity = self.gravity.or(file.gravity_m_s2).unwrap_or(9.81);
@@ -234,11 +251,12 @@ impl WheelFlags {
 }
 
 /// Column names of wheel tables (fixed in docs/nomenclature.md).
-pub const COLUMNS: [&str; 16] = [
+pub const COLUMNS: [&str; 17] = [
     "slip",
     "slip_angle_deg",
     "load_n",
     "sinkage_m",
+    "rim_sinkage_m",
     "entry_angle_deg",
     "max_stress_angle_deg",
     "exit_angle_deg",
@@ -266,6 +284,7 @@ pub fn row(p: &SweepPoint) -> Vec<Cell> {
             let mut r = inputs.to_vec();
             r.extend([
                 f.sinkage_m.into(),
+                f.rim_sinkage_m.into(),
                 f.angles.entry.to_degrees().into(),
                 f.angles.max.to_degrees().into(),
                 f.angles.exit.to_degrees().into(),
@@ -303,6 +322,7 @@ pub fn run(a: WheelArgs) -> Result<()> {
         None => single(&a.flags),
         Some(WheelCommand::Sweep(s)) => sweep(&s),
         Some(WheelCommand::Calibrate(c)) => super::calibrate::run(&c),
+        Some(WheelCommand::Validate(v)) => super::validate::run(&v),
     }
 }
 

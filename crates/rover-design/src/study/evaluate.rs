@@ -6,9 +6,10 @@
 //! drawbar pull and torque from its load equilibrium at that slip (zero slip angle: the
 //! path controller holds the heading). The tractive coefficient of the state is
 //! ΣFx/ΣFz; the power consumed is Pused = Σ ω Ty / η + P_avionics with ω = v/(r(1 − λ))
-//! (seed eq. 23), braking wheels contributing zero unless regenerative braking is on.
+//! (seed eq. 23; under braking ω = v(1 + λ)/r, from the definition of λ in eq. 10), braking wheels contributing zero unless regenerative braking is on.
 //! The power obtained, which depends on the attitude but not on the wheel, is computed once
-//! per state by [`power_obtained`].
+//! per state by [`power_obtained`]. With rut memory in the contact parameters the rear
+//! wheels run in the ruts of the front wheels (Wong's unload–reload law).
 
 use super::platform::{DrivingState, Platform, WheelDesign};
 use rover_physics::PhysicsError;
@@ -84,7 +85,8 @@ impl EvalContext {
         let geometry = design.geometry()?;
         let model = WheelTerrain::new(geometry, self.soil.clone(), self.contact, self.platform.gravity_m_s2)?;
         let loads = self.platform.wheel_loads(state.slope_rad, state.side_slope_rad)?;
-        let omega = state.speed_m_s / (geometry.outer_radius_m() * (1.0 - state.slip));
+        // ω = v/(rs q) with q = vx/(rω): 1 − λ driving (seed eq. 23), 1/(1 + λ) braking.
+        let omega = state.speed_m_s / (geometry.outer_radius_m() * rover_physics::wheel::velocity_ratio(state.slip));
         let mut wheels = [WheelState {
             load_n: 0.0,
             sinkage_m: 0.0,
@@ -93,8 +95,17 @@ impl EvalContext {
         }; 4];
         let mut warm = None;
         let mut motor_w = 0.0;
-        for (w, &load) in wheels.iter_mut().zip(&loads) {
-            let e = model.equilibrium(load, state.slip, 0.0, warm)?;
+        // With rut memory the rear wheels run in the ruts of the front wheels on their side.
+        let mut ruts: [Option<rover_physics::wheel::Rut>; 2] = [None, None];
+        for (i, (w, &load)) in wheels.iter_mut().zip(&loads).enumerate() {
+            let e = if self.contact.rut_memory.is_some() && i >= 2 {
+                model.equilibrium_in_rut(load, state.slip, 0.0, None, ruts[i - 2].as_ref())?
+            } else {
+                model.equilibrium(load, state.slip, 0.0, warm)?
+            };
+            if i < 2 {
+                ruts[i] = Some(model.rut_left(&e.forces, state.slip, None));
+            }
             warm = Some(e.forces.sinkage_m);
             *w = WheelState {
                 load_n: load,

@@ -487,10 +487,15 @@ impl StudyFile {
             avionics_w: c.num(t, None, "avionics_w", p.avionics_w, Range::ClosedOpen(0.0, 1e6))?,
             regenerative_braking: p.regenerative_braking,
         };
+        // A calibrated model (a wheel file with [soil]) brings its fitted [contact] too;
+        // the study's own [contact] keys win.
+        let mut file_contact = None;
         let (soil_name, soil) = match (&self.soil.file, &self.soil.preset) {
             (Some(f), _) => {
                 let full = base.join(f);
-                (f.display().to_string(), crate::load_soil(&full)?)
+                let (soil, contact) = crate::soil_file::load_soil_with_contact(&full)?;
+                file_contact = contact;
+                (f.display().to_string(), soil)
             }
             (None, Some(name)) => {
                 let soil = rover_physics::soil::preset(name).ok_or_else(|| {
@@ -508,7 +513,10 @@ impl StudyFile {
             }
             (None, None) => return Err(c.err("soil", None, "preset", "give a preset or a file".into())),
         };
-        let contact = self.contact.resolve();
+        let contact = match &file_contact {
+            Some(fc) => self.contact.or(fc).resolve(),
+            None => self.contact.resolve(),
+        };
 
         let s = &self.solar;
         let t = "solar";

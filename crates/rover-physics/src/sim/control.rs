@@ -309,7 +309,8 @@ impl DriveController {
         match sc.drive {
             Drive::Slip { slip, speed_m_s } => {
                 let k = servo;
-                let den = model.rs * (1.0 - slip);
+                // ω = vx / (rs q), q = vx/(rω): 1 − λ driving, 1/(1 + λ) braking.
+                let den = model.rs * crate::wheel::slip::velocity_ratio(slip);
                 for (i, mi) in motor.iter_mut().enumerate() {
                     let d = model.wheel_dof[i];
                     let cmd = (v_fwd - model.wheel_y[i] * yaw_u) / den;

@@ -62,22 +62,29 @@ impl PressureSinkage {
     }
 
     /// Effective modulus k such that σ = k z^n for a contact of width `width_m`, with the
-    /// exponent `n` (which may differ from the law's own exponent when a slip-sinkage term
-    /// is active, Ding et al. 2011).
+    /// exponent `n`, which differs from the law's own exponent n0 where a slip-sinkage term
+    /// is active (Ding et al. 2011, n = n0 + n1 λ).
     ///
-    /// - Bekker: k = kc/b + kφ \[N m^-(n+2)\]
+    /// Ding et al. define the slip term in the Reece form, σ = k0 (z/b)^n, where it is
+    /// dimensionless. The Bekker and lumped laws carry the same reference length, the
+    /// contact width b: σ = k z^n0 (z/b)^(n − n0). So
+    ///
+    /// - Bekker: k = (kc/b + kφ) b^(n0 − n)
     /// - Reece: k = (c k'c + ρ g b k'φ) b^-n
-    /// - Lumped: k = keq
+    /// - Lumped: k = keq b^(n0 − n)
     ///
-    /// `cohesion_pa` is c \[Pa\], `unit_weight_n_m3` is ρ g \[N m⁻³\].
+    /// and a fitted n1 means the same on every wheel, whatever the unit of length. At
+    /// n = n0 the factor is exactly 1. `cohesion_pa` is c \[Pa\], `unit_weight_n_m3` is
+    /// ρ g \[N m⁻³\].
     #[inline]
     pub fn modulus(&self, width_m: f64, n: f64, cohesion_pa: f64, unit_weight_n_m3: f64) -> f64 {
+        let slip_term = |n0: f64| if n == n0 { 1.0 } else { width_m.powf(n0 - n) };
         match *self {
-            PressureSinkage::Bekker { kc, kphi, .. } => kc / width_m + kphi,
+            PressureSinkage::Bekker { kc, kphi, n: n0 } => (kc / width_m + kphi) * slip_term(n0),
             PressureSinkage::Reece {
                 kc_prime, kphi_prime, ..
             } => (cohesion_pa * kc_prime + unit_weight_n_m3 * width_m * kphi_prime) * width_m.powf(-n),
-            PressureSinkage::Lumped { keq, .. } => keq,
+            PressureSinkage::Lumped { keq, n: n0 } => keq * slip_term(n0),
         }
     }
 
@@ -160,6 +167,10 @@ pub struct SoilParams {
     pub shear_modulus_y_m: f64,
     /// Bulk density ρ \[kg m⁻³\].
     pub bulk_density_kg_m3: f64,
+    /// Gravity under which the soil's parameters were measured \[m s⁻²\] (9.81 for a
+    /// laboratory on Earth); `None` where the parameters are meant for the gravity of use
+    /// as they stand. See [`Soil::pressure_sinkage_at`] for what it scales.
+    pub test_gravity_m_s2: Option<f64>,
 }
 
 /// A validated soil.
@@ -186,6 +197,9 @@ impl Soil {
         positive("shear_modulus_x_m", p.shear_modulus_x_m)?;
         positive("shear_modulus_y_m", p.shear_modulus_y_m)?;
         positive("bulk_density_kg_m3", p.bulk_density_kg_m3)?;
+        if let Some(g) = p.test_gravity_m_s2 {
+            positive("test_gravity_m_s2", g)?;
+        }
         let tan_phi = p.friction_angle_rad.tan();
         Ok(Soil { p, tan_phi })
     }
@@ -227,6 +241,47 @@ impl Soil {
         self.p.bulk_density_kg_m3
     }
 
+    /// Gravity of the soil's own tests \[m s⁻²\], where known.
+    pub fn test_gravity_m_s2(&self) -> Option<f64> {
+        self.p.test_gravity_m_s2
+    }
+
+    /// The pressure–sinkage law as it holds under gravity `gravity_m_s2`, for parameters
+    /// measured under the soil's [test gravity](Self::test_gravity_m_s2).
+    ///
+    /// Reece's form separates a cohesive term c k'c from a frictional term γ b k'φ with the
+    /// unit weight γ = ρ g explicit (Reece 1965); k'c and k'φ are dimensionless, so the
+    /// law carries over to any gravity through γ, and is returned as it is. Bekker's kc/b and
+    /// kφ are the same two terms in dimensional form, so the frictional modulus scales with
+    /// the unit weight, kφ g/g_test, and kc stays (Wong, J. Terramechanics 49:49, 2012,
+    /// on predicting lunar performance from tests on Earth). The lumped law σ = keq z^n
+    /// does not say which part of keq is frictional and cannot be scaled: it is returned as
+    /// measured, and holds only at its test gravity. Cohesion, friction angle and shear
+    /// modulus are strength properties of the soil and do not depend on gravity. Without a
+    /// test gravity the law is returned as it is.
+    pub fn pressure_sinkage_at(&self, gravity_m_s2: f64) -> PressureSinkage {
+        match (self.p.pressure_sinkage, self.p.test_gravity_m_s2) {
+            (PressureSinkage::Bekker { kc, kphi, n }, Some(g_test)) if g_test != gravity_m_s2 => {
+                PressureSinkage::Bekker {
+                    kc,
+                    kphi: kphi * gravity_m_s2 / g_test,
+                    n,
+                }
+            }
+            (law, _) => law,
+        }
+    }
+
+    /// Whether the pressure–sinkage law can carry over from the soil's test gravity to
+    /// `gravity_m_s2`: false only for a lumped law measured at another gravity (see
+    /// [`pressure_sinkage_at`](Self::pressure_sinkage_at)).
+    pub fn scales_to_gravity(&self, gravity_m_s2: f64) -> bool {
+        !matches!(
+            (self.p.pressure_sinkage, self.p.test_gravity_m_s2),
+            (PressureSinkage::Lumped { .. }, Some(g)) if (g - gravity_m_s2).abs() > 1e-9 * g
+        )
+    }
+
     /// Shear strength τmax = c + σ tan φ \[Pa\] at normal stress σ \[Pa\].
     pub fn shear_strength(&self, normal_stress_pa: f64) -> f64 {
         mohr_coulomb(self.p.cohesion_pa, self.tan_phi, normal_stress_pa)
@@ -235,11 +290,14 @@ impl Soil {
     /// Effective pressure–sinkage modulus for width `width_m` and exponent `n` under
     /// gravity `gravity_m_s2`, checked to be positive (MODEL.md §2: a negative Bekker kc
     /// is refused where kc/b + kφ ≤ 0).
+    /// The law is the one that holds at that gravity ([`pressure_sinkage_at`](Self::pressure_sinkage_at)).
     pub fn modulus_for_width(&self, width_m: f64, n: f64, gravity_m_s2: f64) -> Result<f64> {
-        let k =
-            self.p
-                .pressure_sinkage
-                .modulus(width_m, n, self.p.cohesion_pa, self.p.bulk_density_kg_m3 * gravity_m_s2);
+        let k = self.pressure_sinkage_at(gravity_m_s2).modulus(
+            width_m,
+            n,
+            self.p.cohesion_pa,
+            self.p.bulk_density_kg_m3 * gravity_m_s2,
+        );
         if k.is_finite() && k > 0.0 {
             Ok(k)
         } else {

@@ -39,6 +39,7 @@ fn bekker(
     phi_deg: f64,
     k_m: f64,
     rho: f64,
+    test_gravity_m_s2: Option<f64>,
 ) -> SoilParams {
     SoilParams {
         name: name.into(),
@@ -53,8 +54,22 @@ fn bekker(
         shear_modulus_x_m: k_m,
         shear_modulus_y_m: k_m,
         bulk_density_kg_m3: rho,
+        test_gravity_m_s2,
     }
 }
+
+/// Gravity of a laboratory on Earth \[m s⁻²\], for soils measured there.
+///
+/// Test gravity of the presets: 9.81 m s⁻² where the source is a laboratory test on Earth
+/// (KLS-1, Wong's dry sand, Ishigami's simulant), so that a Bekker kφ scales with gravity
+/// where the soil is used elsewhere (`Soil::pressure_sinkage_at`). None for lunar-nominal,
+/// whose parameters were set for the lunar surface itself, and for the literature
+/// compilations (JSC-1A, FJS-1, GRC-1), which do not state the conditions of the tests
+/// behind them: their parameters are used as they stand. None also for the KLS-1
+/// bevameter fit, though measured on Earth: its kc is negative, a least-squares artefact
+/// (docs/soil.md) that no longer stands for the cohesive term, and scaling kφ alone would
+/// make kc/b + kφ negative for wheels under 0.07 m wide at lunar gravity.
+const EARTH_G: f64 = 9.81;
 
 /// The preset of that name, validated; `None` for an unknown name.
 pub fn preset(name: &str) -> Option<Soil> {
@@ -80,6 +95,9 @@ pub fn preset(name: &str) -> Option<Soil> {
             shear_modulus_x_m: 0.0017,
             shear_modulus_y_m: 0.0017,
             bulk_density_kg_m3: 1756.0,
+            // Measured on Earth (seed §2.2). The lumped law cannot be scaled to another
+            // gravity, so this changes no number; it records where keq holds.
+            test_gravity_m_s2: Some(EARTH_G),
         },
         "kls1-bevameter" => bekker(
             "kls1-bevameter",
@@ -91,6 +109,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             40.6,
             0.0017,
             1600.0,
+            None,
         ),
         "lunar-nominal" => bekker(
             "lunar-nominal",
@@ -102,6 +121,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             35.0,
             0.018,
             1520.0,
+            None,
         ),
         "jsc-1a" => bekker(
             "jsc-1a",
@@ -113,6 +133,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             45.0,
             TYPICAL_LUNAR_K_M,
             TYPICAL_DENSITY_KG_M3,
+            None,
         ),
         "fjs-1" => bekker(
             "fjs-1",
@@ -124,6 +145,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             38.0,
             TYPICAL_LUNAR_K_M,
             TYPICAL_DENSITY_KG_M3,
+            None,
         ),
         "grc-1" => bekker(
             "grc-1",
@@ -135,6 +157,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             38.0,
             TYPICAL_LUNAR_K_M,
             TYPICAL_DENSITY_KG_M3,
+            None,
         ),
         "dry-sand" => bekker(
             "dry-sand",
@@ -146,6 +169,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             28.0,
             0.025,
             TYPICAL_DENSITY_KG_M3,
+            Some(EARTH_G),
         ),
         "ishigami-simulant" => bekker(
             "ishigami-simulant",
@@ -157,6 +181,7 @@ pub fn preset(name: &str) -> Option<Soil> {
             37.2,
             TYPICAL_LUNAR_K_M,
             1600.0,
+            Some(EARTH_G),
         ),
         _ => return None,
     };

@@ -65,6 +65,32 @@ impl WheelTerrain {
         self.solve_load(load_n, slip, slip_angle_rad, warm_start_m, MAX_ITERATIONS)
     }
 
+    /// [`equilibrium`](Self::equilibrium) for a wheel running in `rut` (see
+    /// [`forces_in_rut`](Self::forces_in_rut)); the sinkage is measured from the original
+    /// surface. Without rut memory in the contact parameters, or with `None`, the same as
+    /// [`equilibrium`](Self::equilibrium). The steps are secants (the rut's forces have no
+    /// load rate).
+    pub fn equilibrium_in_rut(
+        &self,
+        load_n: f64,
+        slip: f64,
+        slip_angle_rad: f64,
+        warm_start_m: Option<f64>,
+        rut: Option<&super::Rut>,
+    ) -> Result<Equilibrium> {
+        match rut {
+            Some(r) if self.contact().rut_memory.is_some() => self.solve_load_with(
+                load_n,
+                slip,
+                slip_angle_rad,
+                warm_start_m.or(Some(r.depth_m.clamp(0.0, self.geometry().outer_radius_m()))),
+                MAX_ITERATIONS,
+                &|h| (self.forces_in_rut(h, slip, slip_angle_rad, Some(r)), None),
+            ),
+            _ => self.equilibrium(load_n, slip, slip_angle_rad, warm_start_m),
+        }
+    }
+
     /// [`equilibrium`](Self::equilibrium) with at most `max_iterations` force evaluations.
     fn solve_load(
         &self,
@@ -73,6 +99,21 @@ impl WheelTerrain {
         slip_angle_rad: f64,
         warm_start_m: Option<f64>,
         max_iterations: usize,
+    ) -> Result<Equilibrium> {
+        self.solve_load_with(load_n, slip, slip_angle_rad, warm_start_m, max_iterations, &|h| {
+            self.forces_and_load_rate(h, slip, slip_angle_rad)
+        })
+    }
+
+    /// The solve with forces (and the load rate, where there is one) from `eval`.
+    fn solve_load_with(
+        &self,
+        load_n: f64,
+        slip: f64,
+        slip_angle_rad: f64,
+        warm_start_m: Option<f64>,
+        max_iterations: usize,
+        eval: &dyn Fn(f64) -> (WheelForces, Option<f64>),
     ) -> Result<Equilibrium> {
         positive("load_n", load_n)?;
         check_operating_point(slip, slip_angle_rad)?;
@@ -90,7 +131,7 @@ impl WheelTerrain {
         let mut iterations = 0;
         for it in 1..=max_iterations {
             iterations = it;
-            let (f, rate) = self.forces_and_load_rate(h, slip, slip_angle_rad);
+            let (f, rate) = eval(h);
             let fz = f.fz_n;
             let resid = (fz - load_n).abs();
             if best.is_none_or(|(r, _)| resid < r) {
@@ -173,7 +214,7 @@ impl WheelTerrain {
     fn initial_sinkage_guess(&self, load_n: f64, slip: f64) -> f64 {
         let g = self.geometry();
         let n = self.sinkage_exponent(slip);
-        let k = self.soil().pressure_sinkage().modulus(
+        let k = self.pressure_sinkage().modulus(
             g.width_m(),
             n,
             self.soil().cohesion_pa(),

@@ -14,6 +14,9 @@ pub mod stress;
 
 pub use equilibrium::Equilibrium;
 pub use geometry::{Grousers, WheelGeometry};
-pub use model::{ContactParams, DEFAULT_NODES, ShearMode, WheelForces, WheelTerrain, check_operating_point};
-pub use slip::{slip_angle, slip_ratio};
+pub use model::{
+    ContactParams, DEFAULT_NODES, Interface, RepetitiveLoading, Rut, ShearMode, WheelForces, WheelTerrain,
+    check_operating_point,
+};
+pub use slip::{slip_angle, slip_ratio, velocity_ratio};
 pub use stress::Angles;

@@ -8,7 +8,7 @@ use super::stress::{
 };
 use crate::error::{PhysicsError, Range, Result, check, positive};
 use crate::numeric::GaussLegendre;
-use crate::soil::{Soil, janosi_hanamoto, janosi_hanamoto_with_decay};
+use crate::soil::{PressureSinkage, Soil, janosi_hanamoto, janosi_hanamoto_with_decay};
 
 /// Default Gauss–Legendre nodes per integration segment. With the end-point substitution
 /// described in [`WheelTerrain::forces`], 8 nodes keep Fx, Fz and Ty within 0.1 % of a
@@ -16,15 +16,35 @@ use crate::soil::{Soil, janosi_hanamoto, janosi_hanamoto_with_decay};
 pub const DEFAULT_NODES: usize = 8;
 
 /// How the longitudinal and lateral shear combine.
+///
+/// Without a slip angle (jy = 0) the two are the same law, bit for bit. With one, only the
+/// resultant law keeps the shear stress within the Mohr–Coulomb strength: the independent
+/// form lets |(τx, τy)| reach √2 τmax, and the shear force over the load exceed the soil's
+/// friction bound (|F|/W = 1.02 at λ 0.5, β 60° on KLS-1). So the resultant law is the
+/// default.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum ShearMode {
     /// The seed's form (eqs. 12–13): Janosi–Hanamoto applied to jx and jy separately.
-    #[default]
     Independent,
     /// Janosi–Hanamoto applied to the resultant displacement j = √(jx² + jy²), with the
     /// stress split by direction (Ishigami 2007's refinement); the modulus is
-    /// K = √((Kx jx/j)² + (Ky jy/j)²).
+    /// K = √((Kx jx/j)² + (Ky jy/j)²). The default.
+    #[default]
     Resultant,
+}
+
+/// The shear strength of the wheel–soil interface, τi = ca + σ tan δ, with adhesion ca and
+/// interface friction angle δ (Yong, Fattah & Skiadas, Vehicle Traction Mechanics, 1984,
+/// ch. 4; Wong, Theory of Ground Vehicles, 4th ed., 2008, §2.5, the shearing of a tyre or
+/// rim surface on soil). A smooth rim slips on the soil where τi is below the soil's own
+/// strength c + σ tan φ, so the shear is bounded by min(c + σ tan φ, ca + σ tan δ). On a
+/// lugged wheel the soil trapped between the lugs shears on soil, and the soil's law holds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Interface {
+    /// Interface friction angle δ \[rad\], in [0, π/2) (0: adhesion alone).
+    pub friction_angle_rad: f64,
+    /// Adhesion ca \[Pa\], ≥ 0.
+    pub adhesion_pa: f64,
 }
 
 /// Parameters of the contact model, beyond the soil and the wheel.
@@ -41,12 +61,54 @@ pub struct ContactParams {
     /// Slip-sinkage coefficient n1 of n = n0 + n1 λ (Ding et al. 2011) \[-\]. Default 0,
     /// the seed's model without slip-sinkage.
     pub slip_sinkage_n1: f64,
-    /// How longitudinal and lateral shear combine. Default: the seed's independent form.
+    /// How longitudinal and lateral shear combine. Default: the resultant law, which keeps
+    /// the shear within Mohr–Coulomb at a slip angle (see [`ShearMode`]).
     pub shear: ShearMode,
     /// Gauss–Legendre nodes per segment, 2–512. Default [`DEFAULT_NODES`].
     pub nodes: usize,
     /// Whether side-face bulldozing enters the lateral force. Default true.
     pub bulldozing: bool,
+    /// The wheel–soil interface strength, where it limits the shear on a smooth rim.
+    /// Default `None`: the soil's strength alone (the seed's model).
+    pub interface: Option<Interface>,
+    /// Rut memory: with `Some`, a wheel that runs in the rut of a wheel before it meets soil
+    /// that follows Wong's unload–reload law ([`RepetitiveLoading`]), in
+    /// [`WheelTerrain::forces_in_rut`] and where the platform and the simulator pass ruts
+    /// on. Default `None`: every wheel on virgin soil (the seed's model).
+    pub rut_memory: Option<RepetitiveLoading>,
+}
+
+/// Wong's repetitive-loading law (Wong, Theory of Ground Vehicles, 4th ed., 2008, §2.4.3;
+/// Wong, J. Terramechanics 21(2):117, 1984): soil loaded to sinkage zu and pressure pu and
+/// then unloaded or reloaded follows the line σ = pu − ku (zu − z) with the slope
+/// ku = k0 + Au zu; beyond zu it is back on the virgin pressure–sinkage curve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RepetitiveLoading {
+    /// k0 \[N m⁻³\], ≥ 0.
+    pub k0_n_m3: f64,
+    /// Au \[N m⁻⁴\], ≥ 0 (with k0 + Au zu > 0).
+    pub au_n_m4: f64,
+}
+
+impl Default for RepetitiveLoading {
+    /// Wong's values for LETE sand (Theory of Ground Vehicles, §2.4.3): k0 = 0,
+    /// Au = 503 000 kN m⁻⁴.
+    fn default() -> Self {
+        RepetitiveLoading {
+            k0_n_m3: 0.0,
+            au_n_m4: 5.03e8,
+        }
+    }
+}
+
+/// The rut a wheel leaves: the depth its deepest point reached below the original surface
+/// and the pressure the soil there carried.
+#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
+pub struct Rut {
+    /// Depth zu below the original surface \[m\].
+    pub depth_m: f64,
+    /// Pressure pu the soil carried at that depth \[Pa\] (on the virgin curve).
+    pub pressure_pa: f64,
 }
 
 impl Default for ContactParams {
@@ -56,9 +118,11 @@ impl Default for ContactParams {
             a1: 0.15,
             rebound_ratio: 0.0,
             slip_sinkage_n1: 0.0,
-            shear: ShearMode::Independent,
+            shear: ShearMode::Resultant,
             nodes: DEFAULT_NODES,
             bulldozing: true,
+            interface: None,
+            rut_memory: None,
         }
     }
 }
@@ -82,6 +146,24 @@ impl ContactParams {
         }
         check("rebound_ratio", self.rebound_ratio, Range::Closed(0.0, 1.0))?;
         check("slip_sinkage_n1", self.slip_sinkage_n1, Range::Open(-n0, n0))?;
+        if let Some(i) = self.interface {
+            check(
+                "interface_friction_angle_rad",
+                i.friction_angle_rad,
+                Range::ClosedOpen(0.0, std::f64::consts::FRAC_PI_2),
+            )?;
+            check("adhesion_pa", i.adhesion_pa, Range::ClosedOpen(0.0, f64::INFINITY))?;
+        }
+        if let Some(r) = self.rut_memory {
+            check("rut_k0_n_m3", r.k0_n_m3, Range::ClosedOpen(0.0, f64::INFINITY))?;
+            check("rut_au_n_m4", r.au_n_m4, Range::ClosedOpen(0.0, f64::INFINITY))?;
+            if r.k0_n_m3 == 0.0 && r.au_n_m4 == 0.0 {
+                return Err(PhysicsError::Inconsistent {
+                    field: "rut_k0_n_m3, rut_au_n_m4".into(),
+                    reason: "both are zero: the unload-reload line would be flat".into(),
+                });
+            }
+        }
         if !(2..=512).contains(&self.nodes) {
             return Err(PhysicsError::OutOfRange {
                 field: "nodes".into(),
@@ -100,8 +182,13 @@ impl ContactParams {
 /// resistance torque the motor supplies. Fy opposes the lateral slip.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct WheelForces {
-    /// Sinkage hs of the deepest point \[m\].
+    /// Sinkage hs of the deepest point \[m\]: the lug tips' on a lugged wheel, the
+    /// rim's on a smooth one.
     pub sinkage_m: f64,
+    /// Sinkage of the rim between the lugs, hs − h \[m\]; negative where the rim stays
+    /// above the surface. Equal to `sinkage_m` on a smooth wheel. Single-wheel tests often
+    /// measure this one (the wheel's travel from the rim resting on the surface).
+    pub rim_sinkage_m: f64,
     /// Contact angles of the outer (grouser-tip or smooth-rim) surface \[rad\].
     pub angles: Angles,
     /// Drawbar pull Fx \[N\].
@@ -162,6 +249,8 @@ pub struct WheelTerrain {
     d2: f64,
     unit_weight: f64,
     n0: f64,
+    /// The soil's pressure–sinkage law at this gravity (`Soil::pressure_sinkage_at`).
+    law: PressureSinkage,
 }
 
 /// Sums of the integrands over θ, before the prefactors.
@@ -194,6 +283,7 @@ impl WheelTerrain {
         let (d1, d2) = bulldozing_coefficients(soil.friction_angle_rad());
         Ok(WheelTerrain {
             unit_weight: soil.bulk_density_kg_m3() * gravity_m_s2,
+            law: soil.pressure_sinkage_at(gravity_m_s2),
             geom,
             soil,
             rule: Rule::new(contact.nodes),
@@ -220,6 +310,11 @@ impl WheelTerrain {
     /// Gravity g \[m s⁻²\].
     pub fn gravity_m_s2(&self) -> f64 {
         self.gravity_m_s2
+    }
+    /// The soil's pressure–sinkage law as it holds at this gravity
+    /// ([`Soil::pressure_sinkage_at`]).
+    pub fn pressure_sinkage(&self) -> &PressureSinkage {
+        &self.law
     }
 
     /// Sinkage exponent n = n0 + n1 λ at this slip (Ding et al. 2011).
@@ -278,8 +373,7 @@ impl WheelTerrain {
     /// [`forces`](Self::forces), with the rate dFz/dhs \[N/m\] of the normal force with the
     /// sinkage: the derivative of the quadrature sum itself (not of the exact integral), so
     /// that Newton's method on Fz(hs) = W converges quadratically. `None` under a shear
-    /// reversal (braking where jx changes sign inside the contact) and for the resultant
-    /// shear with a slip angle, where the longitudinal shear depends on the lateral.
+    /// reversal (braking where jx changes sign inside the contact).
     pub fn forces_and_load_rate(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> (WheelForces, Option<f64>) {
         self.evaluate::<true>(sinkage_m, slip, slip_angle_rad)
     }
@@ -292,13 +386,15 @@ impl WheelTerrain {
         let rs = self.geom.outer_radius_m();
         let b = self.geom.width_m();
         let n = self.sinkage_exponent(slip);
-        let k = self
-            .soil
-            .pressure_sinkage()
-            .modulus(b, n, self.soil.cohesion_pa(), self.unit_weight);
+        let k = self.law.modulus(b, n, self.soil.cohesion_pa(), self.unit_weight);
         let tip = self.contact_angles(sinkage_m, slip);
         let mut out = WheelForces {
             sinkage_m,
+            rim_sinkage_m: if self.geom.has_grousers() {
+                sinkage_m - self.geom.grousers().height_m
+            } else {
+                sinkage_m
+            },
             angles: tip,
             ..WheelForces::default()
         };
@@ -340,7 +436,7 @@ impl WheelTerrain {
             sin_entry: tip_part.sin_entry,
             cos_entry: tip_part.cos_entry,
             rs,
-            one_minus_slip: 1.0 - slip,
+            velocity_ratio: super::slip::velocity_ratio(slip),
             tan_beta,
             lateral: tan_beta != 0.0,
             cohesion_pa: self.soil.cohesion_pa(),
@@ -349,6 +445,13 @@ impl WheelTerrain {
             ky: self.soil.shear_modulus_y_m(),
             shear: self.contact.shear,
             bulldozing: self.contact.bulldozing,
+            interface: if self.geom.has_grousers() {
+                None
+            } else {
+                self.contact
+                    .interface
+                    .map(|i| (i.adhesion_pa, i.friction_angle_rad.tan()))
+            },
             unit_weight: self.unit_weight,
             d1: self.d1,
             d2: self.d2,
@@ -370,7 +473,7 @@ impl WheelTerrain {
                 );
                 self.integrate_distribution::<RATE>(&mut s, &node, &rim_part, &tip_part.rates, n);
             }
-            RATE && (!node.lateral || self.contact.shear == ShearMode::Independent)
+            RATE
         } else {
             self.integrate_pieces(&mut s, &node, &tip, rim.as_ref(), reversals, k, n);
             false
@@ -522,6 +625,237 @@ impl WheelTerrain {
     }
 }
 
+/// A rut as one stress distribution meets it: the reload line from the rebounded floor to
+/// (zu, pu), then the virgin curve.
+#[derive(Debug, Clone, Copy)]
+struct RutLocal {
+    /// zu \[m\] (absolute depth, below the original surface).
+    zu: f64,
+    /// pu \[Pa\].
+    pu: f64,
+    /// Depth of the rebounded floor ze = max(0, zu − pu/ku) \[m\].
+    ze: f64,
+}
+
+impl RutLocal {
+    fn new(zu: f64, pu: f64, law: &RepetitiveLoading) -> RutLocal {
+        if !(zu > 0.0 && pu > 0.0) {
+            return RutLocal {
+                zu: 0.0,
+                pu: 0.0,
+                ze: 0.0,
+            };
+        }
+        let ku = law.k0_n_m3 + law.au_n_m4 * zu;
+        // Where the line would rebound above the original surface (pu/ku > zu), the floor
+        // is the original surface and the reload line its secant to (zu, pu): the soil does
+        // not rise above where it was.
+        let ze = if ku > 0.0 { (zu - pu / ku).max(0.0) } else { 0.0 };
+        RutLocal { zu, pu, ze }
+    }
+
+    /// σ at absolute depth z \[m\] on this rut, with the virgin law σ = k zⁿ.
+    #[inline]
+    fn pressure(&self, k: f64, n: f64, z: f64) -> f64 {
+        if z >= self.zu {
+            pressure(k, z, n)
+        } else if z > self.ze {
+            self.pu * (z - self.ze) / (self.zu - self.ze)
+        } else {
+            0.0
+        }
+    }
+}
+
+impl WheelTerrain {
+    /// The rut this wheel leaves with `forces` at slip λ: its deepest point, and the
+    /// virgin pressure there, deepened to `previous` where the wheel ran in a deeper rut.
+    pub fn rut_left(&self, forces: &WheelForces, slip: f64, previous: Option<&Rut>) -> Rut {
+        let n = self.sinkage_exponent(slip);
+        let k = self
+            .law
+            .modulus(self.geom.width_m(), n, self.soil.cohesion_pa(), self.unit_weight);
+        let here = Rut {
+            depth_m: forces.sinkage_m,
+            pressure_pa: pressure(k, forces.sinkage_m, n),
+        };
+        match previous {
+            Some(p) if p.depth_m > here.depth_m => *p,
+            _ => here,
+        }
+    }
+
+    /// Forces at absolute sinkage hs (the deepest point below the original surface), slip
+    /// and slip angle, for a wheel running in `rut`: the soil below the rut floor follows
+    /// Wong's unload–reload law of the contact's [`RepetitiveLoading`] down to the rut's
+    /// depth, and the virgin curve below. The contact starts at the rebounded floor, so the
+    /// entry angle is acos(1 − (hs − ze)/rs). Without rut memory in the contact
+    /// parameters, or with `None`, this is [`forces`](Self::forces).
+    ///
+    /// On a lugged wheel the lug tips meet the rut left by the tips before them, the rim
+    /// the rut floor between the lugs, a grouser height higher. The contact is cut at every
+    /// angle where a stress changes its branch, and each piece is integrated by
+    /// Gauss–Legendre like a braking contact.
+    pub fn forces_in_rut(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64, rut: Option<&Rut>) -> WheelForces {
+        let (Some(law), Some(rut)) = (self.contact.rut_memory, rut) else {
+            return self.forces(sinkage_m, slip, slip_angle_rad);
+        };
+        let rs = self.geom.outer_radius_m();
+        let b = self.geom.width_m();
+        let n = self.sinkage_exponent(slip);
+        let k = self.law.modulus(b, n, self.soil.cohesion_pa(), self.unit_weight);
+        let (a0, a1, kappa) = (self.contact.a0, self.contact.a1, self.contact.rebound_ratio);
+        let lugged = self.geom.has_grousers();
+        let h = if lugged { self.geom.grousers().height_m } else { 0.0 };
+        let tip_rut = RutLocal::new(rut.depth_m, rut.pressure_pa, &law);
+        let rim_zu = rut.depth_m - h;
+        let rim_rut = RutLocal::new(rim_zu, pressure(k, rim_zu, n), &law);
+        let angles_of = |depth: f64, radius: f64| {
+            let entry = entry_angle(depth, radius);
+            Angles {
+                entry,
+                max: max_stress_angle(entry, slip, a0, a1),
+                exit: exit_angle(depth, radius, kappa),
+            }
+        };
+        let tip_depth = sinkage_m - tip_rut.ze;
+        let mut out = WheelForces {
+            sinkage_m,
+            rim_sinkage_m: sinkage_m - h,
+            ..WheelForces::default()
+        };
+        if tip_depth <= 0.0 {
+            return out;
+        }
+        let tip = angles_of(tip_depth, rs);
+        out.angles = tip;
+        let r = self.geom.radius_m();
+        let rim_depth = sinkage_m - h - rim_rut.ze;
+        let rim = (lugged && rim_depth > 0.0).then(|| angles_of(rim_depth, r));
+        // Breakpoints: the angles of each distribution, where its local depth reaches zu
+        // (front region, and its image in the rear), and the shear reversals.
+        let mut bp = [(0.0f64, false); 16];
+        let mut nb = 0;
+        let mut add = |t: f64, singular: bool, bp: &mut [(f64, bool); 16]| {
+            if nb < bp.len() {
+                bp[nb] = (t, singular);
+                nb += 1;
+            }
+        };
+        let mut cuts = |a: &Angles, radius: f64, depth: f64, local: &RutLocal, bp: &mut [(f64, bool); 16]| {
+            add(a.exit, true, bp);
+            add(a.max, false, bp);
+            add(a.entry, true, bp);
+            // Local depth from the contact's own entry: z = radius (cos θ − cos θf); the
+            // branch changes where z + ze = zu.
+            let dz = local.zu - local.ze;
+            if dz > 0.0 && dz < depth {
+                let th_u = (a.entry.cos() + dz / radius).clamp(-1.0, 1.0).acos();
+                if th_u > a.max && th_u < a.entry {
+                    add(th_u, false, bp);
+                    if a.max > a.exit {
+                        let rear = a.exit + (a.entry - th_u) * (a.max - a.exit) / (a.entry - a.max);
+                        add(rear, false, bp);
+                    }
+                }
+            }
+        };
+        cuts(&tip, rs, tip_depth, &tip_rut, &mut bp);
+        if let Some(rim) = &rim {
+            cuts(rim, r, rim_depth, &rim_rut, &mut bp);
+        }
+        if slip < 0.0 {
+            for root in shear_sign_changes(tip.entry, tip.exit, slip).into_iter().flatten() {
+                add(root, true, &mut bp);
+            }
+        }
+        let bp = &mut bp[..nb];
+        bp.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let tan_beta = slip_angle_rad.tan();
+        let (sin_entry, cos_entry) = tip.entry.sin_cos();
+        let node = NodeTerms {
+            entry: tip.entry,
+            sin_entry,
+            cos_entry,
+            rs,
+            velocity_ratio: super::slip::velocity_ratio(slip),
+            tan_beta,
+            lateral: tan_beta != 0.0,
+            cohesion_pa: self.soil.cohesion_pa(),
+            tan_phi: self.soil.tan_friction(),
+            kx: self.soil.shear_modulus_x_m(),
+            ky: self.soil.shear_modulus_y_m(),
+            shear: self.contact.shear,
+            bulldozing: self.contact.bulldozing,
+            interface: if lugged {
+                None
+            } else {
+                self.contact
+                    .interface
+                    .map(|i| (i.adhesion_pa, i.friction_angle_rad.tan()))
+            },
+            unit_weight: self.unit_weight,
+            d1: self.d1,
+            d2: self.d2,
+        };
+        // σ of one distribution at θ: the front's local depth at θ, or at the rear's
+        // equivalent angle θe (seed eq. 8), shifted to absolute depth.
+        let stress = |th: f64, a: &Angles, radius: f64, local: &RutLocal| -> f64 {
+            if th > a.entry || th < a.exit {
+                return 0.0;
+            }
+            let te = if th >= a.max {
+                th
+            } else {
+                a.entry - (th - a.exit) * (a.entry - a.max) / (a.max - a.exit)
+            };
+            let z = radius * (te.cos() - a.entry.cos());
+            if z <= 0.0 {
+                return 0.0;
+            }
+            local.pressure(k, n, z + local.ze)
+        };
+        let mu = self.geom.area_ratio();
+        let mut s = Sums::default();
+        for w in bp.windows(2) {
+            let (lo, slo) = w[0];
+            let (hi, shi) = w[1];
+            let len = hi - lo;
+            if len <= 0.0 {
+                continue;
+            }
+            let map = match (slo, shi) {
+                (false, false) => 0,
+                (true, false) => 1,
+                (false, true) => 2,
+                (true, true) => 3,
+            };
+            for &(t, wt) in &self.rule.maps[map] {
+                let th = lo + len * t;
+                let (sin_t, cos_t) = th.sin_cos();
+                let st = stress(th, &tip, rs, &tip_rut);
+                let sigma = match &rim {
+                    Some(rim) => equivalent_stress(mu, st, stress(th, rim, r, &rim_rut)),
+                    None if lugged => mu * st,
+                    None => st,
+                };
+                node.add::<false>(&mut s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
+            }
+        }
+        let rb = rs * b;
+        let rrb = rs * rb;
+        out.fx_n = rb * s.fx;
+        out.fz_n = rb * s.fz;
+        out.ty_nm = rrb * s.ty;
+        if node.lateral {
+            out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
+            out.tx_nm = -rrb * s.tx;
+            out.tz_nm = -rrb * s.tz;
+        }
+        out
+    }
+}
+
 /// One stress distribution on the contact: the tip's (or smooth rim's) on the outer radius,
 /// or the rim's between the lugs, with its share of the pressure–sinkage modulus.
 struct Distribution {
@@ -597,7 +931,8 @@ struct NodeTerms {
     sin_entry: f64,
     cos_entry: f64,
     rs: f64,
-    one_minus_slip: f64,
+    /// vx/(rω): 1 − λ driving, 1/(1 + λ) braking.
+    velocity_ratio: f64,
     tan_beta: f64,
     lateral: bool,
     cohesion_pa: f64,
@@ -606,6 +941,8 @@ struct NodeTerms {
     ky: f64,
     shear: ShearMode,
     bulldozing: bool,
+    /// (ca, tan δ) of the interface on a smooth rim.
+    interface: Option<(f64, f64)>,
     unit_weight: f64,
     d1: f64,
     d2: f64,
@@ -634,25 +971,36 @@ impl NodeTerms {
         rate: NodeRates,
     ) {
         let cohesion = if envelope { self.cohesion_pa } else { 0.0 };
-        let tau_max = cohesion + sigma * self.tan_phi;
-        let jx = self.rs * ((self.entry - th) - self.one_minus_slip * (self.sin_entry - sin_t));
+        let mut tau_max = cohesion + sigma * self.tan_phi;
+        let mut tan_eff = self.tan_phi;
+        if let Some((ca, tan_delta)) = self.interface {
+            let ti = ca + sigma * tan_delta;
+            if ti < tau_max {
+                tau_max = ti;
+                tan_eff = tan_delta;
+            }
+        }
+        let jx = self.rs * ((self.entry - th) - self.velocity_ratio * (self.sin_entry - sin_t));
+        // The resultant law's (j, ux, uy, K, e^(−j/K)) where it applies, for the rate.
+        let mut resultant = None;
+        let mut jy = 0.0;
         let ((tau_x, decay), tau_y) = if self.lateral {
-            let jy = self.rs * self.one_minus_slip * (self.entry - th) * self.tan_beta;
+            jy = self.rs * self.velocity_ratio * (self.entry - th) * self.tan_beta;
             match self.shear {
                 ShearMode::Independent => (
                     janosi_hanamoto_with_decay(tau_max, jx, self.kx),
                     janosi_hanamoto(tau_max, jy, self.ky),
                 ),
                 ShearMode::Resultant => {
-                    // No rate is reported in this mode: the decay is not needed.
                     let j = jx.hypot(jy);
                     if j > 0.0 {
                         let (ux, uy) = (jx / j, jy / j);
                         let kk = (self.kx * ux).hypot(self.ky * uy);
-                        let tau = janosi_hanamoto(tau_max, j, kk);
-                        ((tau * ux, 0.0), tau * uy)
+                        let (tau, e) = janosi_hanamoto_with_decay(tau_max, j, kk);
+                        resultant = Some((j, ux, uy, kk, e, tau));
+                        ((tau * ux, e), tau * uy)
                     } else {
-                        ((0.0, 0.0), 0.0)
+                        ((0.0, 1.0), 0.0)
                     }
                 }
             }
@@ -662,9 +1010,24 @@ impl NodeTerms {
         if RATE {
             let d_jx = self.rs
                 * ((rate.tip_entry - rate.theta)
-                    - self.one_minus_slip * (self.cos_entry * rate.tip_entry - cos_t * rate.theta));
-            let sign = if jx < 0.0 { -1.0 } else { 1.0 };
-            let d_tau_x = sign * self.tan_phi * rate.sigma * (1.0 - decay) + tau_max * decay * d_jx / self.kx;
+                    - self.velocity_ratio * (self.cos_entry * rate.tip_entry - cos_t * rate.theta));
+            let d_tau_x = match resultant {
+                None => {
+                    let sign = if jx < 0.0 { -1.0 } else { 1.0 };
+                    sign * tan_eff * rate.sigma * (1.0 - decay) + tau_max * decay * d_jx / self.kx
+                }
+                Some((j, ux, uy, kk, e, tau)) => {
+                    // τx = T ux with T = τmax (1 − e^(−j/K)), j = |(jx, jy)|, ux = jx/j and
+                    // K = |(Kx ux, Ky uy)|: the chain rule through σ, jx and jy.
+                    let d_jy = self.rs * self.velocity_ratio * (rate.tip_entry - rate.theta) * self.tan_beta;
+                    let d_j = (jx * d_jx + jy * d_jy) / j;
+                    let d_ux = (d_jx * j - jx * d_j) / (j * j);
+                    let d_uy = (d_jy * j - jy * d_j) / (j * j);
+                    let d_k = (self.kx * self.kx * ux * d_ux + self.ky * self.ky * uy * d_uy) / kk;
+                    let d_t = tan_eff * rate.sigma * (1.0 - e) + tau_max * e * (d_j / kk - j * d_k / (kk * kk));
+                    d_t * ux + tau * d_ux
+                }
+            };
             let g = tau_x * sin_t + sigma * cos_t;
             let d_g = d_tau_x * sin_t + (tau_x * cos_t - sigma * sin_t) * rate.theta + rate.sigma * cos_t;
             s.dfz += rate.weight * g + wq * d_g;
@@ -686,13 +1049,13 @@ impl NodeTerms {
 }
 
 /// Angles in (θr, θf) where the longitudinal shear displacement
-/// g(θ) = (θf − θ) − (1 − λ)(sin θf − sin θ) (seed eq. 16 over rs) changes sign, for a
-/// braking slip λ < 0. Besides the trivial root at θf, g is monotone on the pieces cut at
-/// ±θc, θc = acos(1/(1 − λ)), where g' = (1 − λ) cos θ − 1 changes sign; so there is at
+/// g(θ) = (θf − θ) − q (sin θf − sin θ) (seed eq. 16 over rs, q = vx/(rω) = 1/(1 + λ))
+/// changes sign, for a braking slip λ < 0. Besides the trivial root at θf, g is monotone on
+/// the pieces cut at ±θc, θc = acos(1/q), where g' = q cos θ − 1 changes sign; so there is at
 /// most one root on each piece that does not end at θf. Each is found by Newton's method
 /// safeguarded by bisection.
 fn shear_sign_changes(entry: f64, exit: f64, slip: f64) -> [Option<f64>; 2] {
-    let k = 1.0 - slip;
+    let k = super::slip::velocity_ratio(slip);
     let sin_entry = entry.sin();
     let g = |t: f64| (entry - t) - k * (sin_entry - t.sin());
     let tc = (1.0 / k).acos();
@@ -752,7 +1115,7 @@ mod tests {
     fn shear_sign_change_is_a_root_of_the_displacement() {
         for (entry, exit, slip) in [(0.74, -0.4, -0.1), (1.0, -0.2, -0.5), (0.3, -0.6, -0.05)] {
             let roots = shear_sign_changes(entry, exit, slip);
-            let g = |t: f64| (entry - t) - (1.0 - slip) * (entry.sin() - t.sin());
+            let g = |t: f64| (entry - t) - super::super::slip::velocity_ratio(slip) * (entry.sin() - t.sin());
             let mut found = 0;
             for r in roots.into_iter().flatten() {
                 assert!(r > exit && r < entry);

@@ -28,6 +28,20 @@ pub fn slip_ratio(vx_m_s: f64, omega_rad_s: f64, radius_m: f64) -> f64 {
     }
 }
 
+/// The ratio vx/(rω) of the wheel centre's speed to the rim speed \[-\] that the shear
+/// displacement needs (Wong & Reece 1967), from the slip ratio of eq. 10: 1 − λ when
+/// driving (λ ≥ 0) and 1/(1 + λ) when braking (λ < 0). A locked wheel (λ = −1) slides
+/// without turning and would give an infinite ratio; it is capped at 1e12, which saturates
+/// every shear stress.
+#[inline]
+pub fn velocity_ratio(slip: f64) -> f64 {
+    if slip >= 0.0 {
+        1.0 - slip
+    } else {
+        1.0 / (1.0 + slip).max(1e-12)
+    }
+}
+
 /// Slip angle β = atan(vy/vx) \[rad\] (seed eq. 11), in (−π/2, π/2) for vx ≠ 0.
 ///
 /// With vx = 0 the angle is ±π/2 for vy ≠ 0 (pure side slide) and 0 when the wheel is at

@@ -100,14 +100,21 @@ pub fn equivalent_stress(area_ratio: f64, tip_stress_pa: f64, rim_stress_pa: f64
     area_ratio * tip_stress_pa + (1.0 - area_ratio) * rim_stress_pa
 }
 
-/// Longitudinal shear displacement jx(θ) = r [(θf − θ) − (1 − λ)(sin θf − sin θ)] \[m\]
-/// (seed eq. 16). Negative under braking, and the shear stress with it.
+/// Longitudinal shear displacement jx(θ) = r [(θf − θ) − (vx/(rω))(sin θf − sin θ)] \[m\]
+/// (seed eq. 16), with vx/(rω) = 1 − λ when driving and 1/(1 + λ) when braking
+/// ([`velocity_ratio`](super::slip::velocity_ratio)): the integral of the slip velocity
+/// rω − vx cos θ over the time the rim point has spent in the soil. (The seed writes 1 − λ
+/// for both signs, which holds for driving only.) Negative under braking, and the shear
+/// stress with it.
 #[inline]
 pub fn shear_displacement_x(theta_rad: f64, entry_angle_rad: f64, radius_m: f64, slip: f64) -> f64 {
-    radius_m * ((entry_angle_rad - theta_rad) - (1.0 - slip) * (entry_angle_rad.sin() - theta_rad.sin()))
+    let ratio = super::slip::velocity_ratio(slip);
+    radius_m * ((entry_angle_rad - theta_rad) - ratio * (entry_angle_rad.sin() - theta_rad.sin()))
 }
 
-/// Lateral shear displacement jy(θ) = r (1 − λ)(θf − θ) tan β \[m\] (seed eq. 17).
+/// Lateral shear displacement jy(θ) = r (vx/(rω))(θf − θ) tan β \[m\] (seed eq. 17, with
+/// the velocity ratio of [`shear_displacement_x`]): the lateral velocity vy = vx tan β over
+/// the time (θf − θ)/ω in the soil.
 #[inline]
 pub fn shear_displacement_y(
     theta_rad: f64,
@@ -116,7 +123,7 @@ pub fn shear_displacement_y(
     slip: f64,
     tan_slip_angle: f64,
 ) -> f64 {
-    radius_m * (1.0 - slip) * (entry_angle_rad - theta_rad) * tan_slip_angle
+    radius_m * super::slip::velocity_ratio(slip) * (entry_angle_rad - theta_rad) * tan_slip_angle
 }
 
 /// Coefficients (D1, D2) of side-face bulldozing (Ishigami et al. 2007; seed eqs. 20–21)
