@@ -301,7 +301,7 @@ impl CalibParam {
             }
             CalibParam::FrictionAngle | CalibParam::InterfaceFriction => (0.0, 90.0),
             CalibParam::SinkageExponent => (0.0, 3.0),
-            CalibParam::SlipSinkageN1 => (-n0, n0),
+            CalibParam::SlipSinkageN1 => (-n0, 3.0 - n0),
         }
     }
 
@@ -343,8 +343,8 @@ impl CalibParam {
             },
             CalibParam::SlipSinkageN1 => Plausible {
                 lo: 0.0,
-                hi: 1.0,
-                source: "Ding et al., J. Terramechanics 48:27 (2011): sinkage grows with slip, n1 > 0, of the order of n0 or less",
+                hi: 1.5,
+                source: "Ding et al., J. Terramechanics 48:27 (2011): sinkage grows with slip, n1 > 0, of the order of n0",
             },
             CalibParam::Modulus => {
                 let k0 = CalibParam::Modulus.get(start, &ContactParams::default());

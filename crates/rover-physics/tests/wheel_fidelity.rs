@@ -279,3 +279,126 @@ fn regression_soil_test_gravity_scales_the_frictional_modulus() {
     let kls1 = preset("kls1").unwrap();
     assert!(kls1.scales_to_gravity(9.81) && !kls1.scales_to_gravity(1.625));
 }
+
+/// Rut memory (Wong's repetitive loading): off by default, and where it is on but no rut is
+/// given, the forces are the virgin soil's. A rear wheel in the rut of an identical front
+/// wheel, with a stiff reload line (little rebound), sinks further, but by less than the
+/// first pass did (Wong, Theory of Ground Vehicles, §2.4.3: the sinkage grows with each
+/// pass by shrinking increments). Its contact arc starts at the rut floor, so it shears a
+/// shorter arc and needs less torque at the same slip and load.
+#[test]
+fn rut_memory_reloads_the_rut_of_the_wheel_before() {
+    use rover_physics::wheel::{RepetitiveLoading, Rut};
+    let g = WheelGeometry::smooth(0.06, 0.10).unwrap();
+    assert!(ContactParams::default().rut_memory.is_none());
+    let plain = WheelTerrain::new(g, preset("kls1").unwrap(), ContactParams::default(), 9.81).unwrap();
+    let rut = Rut {
+        depth_m: 0.003,
+        pressure_pa: 5e4,
+    };
+    // Without rut memory a rut changes nothing.
+    assert_eq!(
+        plain.forces_in_rut(0.003, 0.3, 0.0, Some(&rut)),
+        plain.forces(0.003, 0.3, 0.0)
+    );
+    let stiff = ContactParams {
+        rut_memory: Some(RepetitiveLoading {
+            k0_n_m3: 0.0,
+            au_n_m4: 1e12,
+        }),
+        ..ContactParams::default()
+    };
+    let m = WheelTerrain::new(g, preset("kls1").unwrap(), stiff, 9.81).unwrap();
+    assert_eq!(m.forces_in_rut(0.003, 0.3, 0.0, None), m.forces(0.003, 0.3, 0.0));
+    // A rut of zero depth is virgin soil: the rut path's quadrature agrees with the plain one.
+    let flat = Rut::default();
+    let (a, b) = (m.forces_in_rut(0.003, 0.3, 0.0, Some(&flat)), m.forces(0.003, 0.3, 0.0));
+    assert!((a.fz_n - b.fz_n).abs() < 1e-3 * b.fz_n && (a.fx_n - b.fx_n).abs() < 1e-3 * b.fz_n);
+    for slip in [0.2, 0.5] {
+        let front = m.equilibrium(48.0, slip, 0.0, None).unwrap();
+        let rut = m.rut_left(&front.forces, slip, None);
+        assert_eq!(rut.depth_m, front.forces.sinkage_m);
+        let rear = m.equilibrium_in_rut(48.0, slip, 0.0, None, Some(&rut)).unwrap();
+        assert!((rear.forces.fz_n - 48.0).abs() < 1e-6 * 48.0);
+        let (hf, hr) = (front.forces.sinkage_m, rear.forces.sinkage_m);
+        assert!(hr > hf && hr - hf < hf, "slip {slip}: rear sinkage {hr} vs front {hf}");
+        assert!(rear.forces.angles.entry < front.forces.angles.entry);
+        assert!(
+            rear.forces.ty_nm < front.forces.ty_nm,
+            "slip {slip}: rear torque {} vs front {}",
+            rear.forces.ty_nm,
+            front.forces.ty_nm
+        );
+    }
+    // Wong's LETE-sand line at these millimetre ruts rebounds fully (pu/ku > zu): still a
+    // solution, and finite.
+    let lete = ContactParams {
+        rut_memory: Some(RepetitiveLoading::default()),
+        ..ContactParams::default()
+    };
+    let m = WheelTerrain::new(g, preset("kls1").unwrap(), lete, 9.81).unwrap();
+    let front = m.equilibrium(48.0, 0.3, 0.0, None).unwrap();
+    let rut = m.rut_left(&front.forces, 0.3, None);
+    let rear = m.equilibrium_in_rut(48.0, 0.3, 0.0, None, Some(&rut)).unwrap();
+    assert!(rear.forces.fx_n.is_finite() && rear.forces.sinkage_m > 0.0);
+}
+
+/// The rim and tip sinkage of a lugged wheel differ by the lug height; on a smooth wheel
+/// they are the same.
+#[test]
+fn rim_sinkage_is_the_tip_sinkage_less_the_lug_height() {
+    let lugged = WheelGeometry::new(
+        0.09,
+        0.11,
+        Grousers {
+            count: 24,
+            height_m: 0.01,
+            thickness_m: 0.004,
+        },
+    )
+    .unwrap();
+    let m = WheelTerrain::new(lugged, preset("kls1").unwrap(), ContactParams::default(), 9.81).unwrap();
+    let f = m.equilibrium(80.0, 0.3, 0.0, None).unwrap().forces;
+    assert!((f.sinkage_m - f.rim_sinkage_m - 0.01).abs() < 1e-15);
+    let s = WheelTerrain::new(
+        WheelGeometry::smooth(0.09, 0.11).unwrap(),
+        preset("kls1").unwrap(),
+        ContactParams::default(),
+        9.81,
+    )
+    .unwrap();
+    let f = s.forces(0.004, 0.3, 0.0);
+    assert_eq!(f.sinkage_m, f.rim_sinkage_m);
+}
+
+/// The wheel–soil interface bounds the shear on a smooth rim: at high slip the torque over
+/// radius and load approaches ca A/W + tan δ rather than the soil's tan φ (Yong et al.
+/// 1984), and without an interface nothing changes.
+#[test]
+fn interface_friction_bounds_the_rim_shear() {
+    use rover_physics::wheel::Interface;
+    let g = WheelGeometry::smooth(0.06, 0.10).unwrap();
+    let soil = preset("kls1").unwrap();
+    let base = WheelTerrain::new(g, soil.clone(), ContactParams::default(), 9.81).unwrap();
+    let delta = 20f64.to_radians();
+    let m = WheelTerrain::new(
+        g,
+        soil,
+        ContactParams {
+            interface: Some(Interface {
+                friction_angle_rad: delta,
+                adhesion_pa: 0.0,
+            }),
+            ..ContactParams::default()
+        },
+        9.81,
+    )
+    .unwrap();
+    let eb = base.equilibrium(48.0, 0.9, 0.0, None).unwrap();
+    let e = m.equilibrium(48.0, 0.9, 0.0, None).unwrap();
+    let ratio = |e: &rover_physics::wheel::Equilibrium| e.forces.ty_nm / (0.06 * 48.0);
+    assert!(ratio(&e) < ratio(&eb), "{} vs {}", ratio(&e), ratio(&eb));
+    // Shear at most σ tan δ everywhere, so Ty/rs ≤ tan δ ∫σ rs b dθ ≤ tan δ W / cos θf.
+    let bound = delta.tan() / e.forces.angles.entry.cos() * 1.001;
+    assert!(ratio(&e) <= bound, "{} vs {bound}", ratio(&e));
+}

@@ -58,8 +58,10 @@ pub struct ContactParams {
     /// Rebound ratio κ ∈ [0, 1] of the exit angle θr = −acos(1 − κ hs/r). Default 0, as
     /// the seed implies (θr = 0).
     pub rebound_ratio: f64,
-    /// Slip-sinkage coefficient n1 of n = n0 + n1 λ (Ding et al. 2011) \[-\]. Default 0,
-    /// the seed's model without slip-sinkage.
+    /// Slip-sinkage coefficient n1 of n = n0 + n1 λ (Ding et al. 2011) \[-\], for driving
+    /// slip λ ≥ 0; under braking n = n0 (Ding et al. fitted it on driving wheels, and a
+    /// negative slip would soften the soil's exponent toward zero). Default 0, the seed's
+    /// model without slip-sinkage.
     pub slip_sinkage_n1: f64,
     /// How longitudinal and lateral shear combine. Default: the resultant law, which keeps
     /// the shear within Mohr–Coulomb at a slip angle (see [`ShearMode`]).
@@ -129,7 +131,7 @@ impl Default for ContactParams {
 
 impl ContactParams {
     /// Validate against a soil exponent n0: a0 ± |a1| ∈ [0, 1] so that θr ≤ θm ≤ θf for
-    /// every slip in [−1, 1]; κ ∈ [0, 1]; n0 − |n1| > 0 so that n stays positive; nodes in
+    /// every slip in [−1, 1]; κ ∈ [0, 1]; n1 ∈ (−n0, 3 − n0) so that n stays in (0, 3); nodes in
     /// [2, 512].
     pub fn validate(&self, n0: f64) -> Result<()> {
         check("a0", self.a0, Range::Closed(0.0, 1.0))?;
@@ -145,7 +147,7 @@ impl ContactParams {
             });
         }
         check("rebound_ratio", self.rebound_ratio, Range::Closed(0.0, 1.0))?;
-        check("slip_sinkage_n1", self.slip_sinkage_n1, Range::Open(-n0, n0))?;
+        check("slip_sinkage_n1", self.slip_sinkage_n1, Range::Open(-n0, 3.0 - n0))?;
         if let Some(i) = self.interface {
             check(
                 "interface_friction_angle_rad",
@@ -277,8 +279,12 @@ impl WheelTerrain {
         positive("gravity_m_s2", gravity_m_s2)?;
         let n0 = soil.pressure_sinkage().exponent();
         contact.validate(n0)?;
-        for slip in [-1.0, 0.0, 1.0] {
-            soil.modulus_for_width(geom.width_m(), n0 + contact.slip_sinkage_n1 * slip, gravity_m_s2)?;
+        for slip in [-1.0f64, 0.0, 1.0] {
+            soil.modulus_for_width(
+                geom.width_m(),
+                n0 + contact.slip_sinkage_n1 * slip.max(0.0),
+                gravity_m_s2,
+            )?;
         }
         let (d1, d2) = bulldozing_coefficients(soil.friction_angle_rad());
         Ok(WheelTerrain {
@@ -317,10 +323,10 @@ impl WheelTerrain {
         &self.law
     }
 
-    /// Sinkage exponent n = n0 + n1 λ at this slip (Ding et al. 2011).
+    /// Sinkage exponent n = n0 + n1 λ at this slip (Ding et al. 2011), n0 under braking.
     #[inline]
     pub fn sinkage_exponent(&self, slip: f64) -> f64 {
-        self.n0 + self.contact.slip_sinkage_n1 * slip
+        self.n0 + self.contact.slip_sinkage_n1 * slip.max(0.0)
     }
 
     /// Contact angles of the outer surface at sinkage hs \[m\] and slip λ.
