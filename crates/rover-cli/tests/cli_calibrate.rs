@@ -113,3 +113,101 @@ fn bad_test_data_names_file_line_and_column() {
     );
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The calibration trusts nothing silently: a parameter left at the edge of its range is
+/// reported at its bound (stderr and file), a measurement of zero is left out of the
+/// relative error with a note, and no inf or NaN reaches the file. The file then loads as a
+/// study's `[soil] file` (it used to fail with "unknown field `calibration`").
+#[test]
+fn at_bound_and_zero_measurements_are_reported_and_the_file_serves_a_study() {
+    let dir = scratch_dir("trust");
+    let data = dir.join("zero.csv");
+    let seed = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/seed_testbed.csv")).unwrap();
+    std::fs::write(&data, format!("{seed}0.06,0.10,0,0,48,0.0,,0.0,\n")).unwrap();
+    let out = dir.join("cal.toml");
+    let o = run(&[
+        "wheel",
+        "calibrate",
+        "--data",
+        data.to_str().unwrap(),
+        "--fit",
+        "K,n1,rebound",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("rebound_ratio") && err.contains("at its lower bound"),
+        "{err}"
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("note: drawbar_pull_n: 1 measurement(s) of exactly zero"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("Correlation of the estimates") && stdout.contains("least determined"),
+        "{stdout}"
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(!text.contains("nan") && !text.contains("inf"), "{text}");
+    let v: toml::Value = toml::from_str(&text).unwrap();
+    let at = v["calibration"]["at_bound"].as_array().unwrap();
+    assert!(at.iter().any(|a| a.as_str() == Some("rebound_ratio")), "{at:?}");
+    assert_eq!(v["calibration"]["correlation"].as_array().unwrap().len(), 3);
+    // A study with the calibrated model as its soil file.
+    let study = dir.join("study.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "out_dir = \"{}\"\n[soil]\nfile = \"cal.toml\"\n[optimization]\npop_size = 8\nn_gen = 2\n\
+             [sensitivity]\nenabled = false\n[scenarios]\nenabled = false\n[testbed]\nenabled = false\n",
+            dir.join("results").display()
+        ),
+    )
+    .unwrap();
+    let o = run(&["optimize", study.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn wheel_validate_prints_the_base_and_the_cross_validated_medians() {
+    let o = run(&[
+        "wheel",
+        "validate",
+        "--data",
+        "data/ding2011_single_wheel.csv",
+        "--soil",
+        "data/hit_simulant_ding2011.toml",
+        "--grouser-thickness",
+        "0.002",
+        "--cross-validate",
+        "wheel",
+        "--fit",
+        "K",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("median_abs_dp_error_per_w") && s.contains("base"), "{s}");
+    assert!(
+        s.contains("leave one wheel out") && s.contains("held out smooth") && s.contains("held out lugged"),
+        "{s}"
+    );
+    // A lugged wheel without its lug thickness is an error naming the flag.
+    let o = run(&[
+        "wheel",
+        "validate",
+        "--data",
+        "data/ding2011_single_wheel.csv",
+        "--soil",
+        "data/hit_simulant_ding2011.toml",
+    ]);
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("grouser_thickness_m") && e.contains("--grouser-thickness"),
+        "{e}"
+    );
+}

@@ -291,6 +291,39 @@ mod tests {
             let e = parse_test_points(&text, Path::new("t.csv")).unwrap_err().to_string();
             assert!(e.contains("t.csv: line 3") && e.contains(needle), "{e}");
         }
+        // An unknown column and a sinkage the model does not give: one line each, naming
+        // the file, the line and the column.
+        let e = parse_test_points(
+            &(HEADER.replace("torque_nm", "torque_nm,speed_m_s") + "0.06,0.10,0,0,48,0.5,,10,1,0.01\n"),
+            Path::new("t.csv"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("t.csv: line 1") && e.contains("unknown column 'speed_m_s' (column 10)"),
+            "{e}"
+        );
+        let e = parse_test_points(
+            &(HEADER.replace("torque_nm", "torque_nm,sinkage_kind")
+                + "0.06,0.10,0,0,48,0.5,0.003,10,1,rim\n0.06,0.10,0,0,48,0.5,0.003,10,1,axle\n"),
+            Path::new("t.csv"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("t.csv: line 3") && e.contains("'sinkage_kind' (column 10): 'axle'"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'), "{e}");
+        let ok = parse_test_points(
+            &(HEADER.replace("torque_nm", "torque_nm,sinkage_kind,grouser_thickness_m,group")
+                + "0.06,0.10,12,0.01,48,0.5,0.003,10,1,rim,0.002,lugged\n"),
+            Path::new("t.csv"),
+        )
+        .unwrap();
+        assert_eq!(ok[0].sinkage_kind, SinkageKind::Rim);
+        assert_eq!(ok[0].grouser_thickness_m, Some(0.002));
+        assert_eq!(ok[0].group, "lugged");
         let e = parse_test_points("radius_m,width_m\n0.1,0.1\n", Path::new("t.csv"))
             .unwrap_err()
             .to_string();

@@ -125,11 +125,16 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
             match &f.fitted {
                 Ok(v) => {
                     let vals: Vec<String> = v.iter().map(|(n, x)| format!("{n} = {x:.4e}")).collect();
+                    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
+                    let e = f.errors.unwrap_or_default();
                     folds_text.push_str(&format!(
-                        "held out {} ({} points): fitted on the rest {}\n",
+                        "held out {} ({} points): fitted on the rest {}; on the held-out points |ΔDP|/W {}, sinkage {}, torque {}\n",
                         f.held_out,
                         f.points,
-                        vals.join(", ")
+                        vals.join(", "),
+                        fmt(e.dp_over_w),
+                        fmt(e.sinkage),
+                        fmt(e.torque)
                     ));
                     for w in &f.warnings {
                         folds_text.push_str(&format!("  warning: {w}\n"));
