@@ -695,6 +695,8 @@ fn run_study(inner: &Inner, out: &Path, given: Option<Nsga2State>, threads: usiz
         testbed,
         timings_s: timings,
         threads,
+        other: None,
+        seed_wheels: Vec::new(),
     };
     write_outputs(out, &outputs, opt_wall).map_err(errors::io)?;
     Ok(summary_json(&outputs))

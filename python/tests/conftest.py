@@ -55,6 +55,7 @@ def client(cluster):
 
 
 SMALL = {
+    "study": {"formulation": "seed"},
     "optimization": {"pop_size": 16, "n_gen": 5},
     "sensitivity": {"enabled": False},
     "scenarios": {"enabled": False},

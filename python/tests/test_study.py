@@ -19,7 +19,7 @@ def same_bits(a, b):
 
 
 def small_toml(tmp_path, **opt):
-    lines = ["[optimization]"] + [f"{k} = {json.dumps(v)}" for k, v in {**SMALL["optimization"], **opt}.items()]
+    lines = ["[study]", 'formulation = "seed"', "[optimization]"] + [f"{k} = {json.dumps(v)}" for k, v in {**SMALL["optimization"], **opt}.items()]
     for t in ("sensitivity", "scenarios", "testbed"):
         lines += [f"[{t}]", "enabled = false"]
     p = tmp_path / "study.toml"
@@ -84,7 +84,7 @@ def test_the_whole_study_from_python_writes_what_rover_mdo_study_writes(cli, tmp
     text = rover_mdo.Study.default_toml()
     f = tmp_path / "study.toml"
     f.write_text(text)
-    code, _, err = cli("study", f, "--quick", "--out", tmp_path / "cli", "--quiet")
+    code, _, err = cli("study", f, "--quick", "--no-compare", "--out", tmp_path / "cli", "--quiet")
     assert code == 0, err
     summary = rover_mdo.Study(f, quick=True).run(str(tmp_path / "py"))
     cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())

@@ -46,10 +46,10 @@ fn quick_study_writes_the_report_and_a_summary_with_chosen_and_initial() {
             assert!(s[who][key].is_number(), "{who}.{key} in {s}");
         }
     }
-    // The chosen design meets the seed's eq. 24 band and out-tracts the initial wheel.
+    // The chosen design meets the seed's eq. 24 band and the stowage limit.
     let ar = s["chosen"]["aspect_ratio"].as_f64().unwrap();
     assert!((0.438..=0.75).contains(&ar), "b/(2r) = {ar}");
-    assert!(s["chosen"]["tractive_coefficient"].as_f64() > s["initial"]["tractive_coefficient"].as_f64());
+    assert!(2.0 * s["chosen"]["radius_m"].as_f64().unwrap() <= 0.30 + 1e-12);
     let html = std::fs::read_to_string(d.join("report.html")).unwrap();
     for section in [
         "Site power",
@@ -203,4 +203,168 @@ fn dynamic_fidelity_optimizes_through_the_simulator_and_agrees_with_quasi_static
         tc[0],
         tc[1]
     );
+}
+
+fn summary(dir: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap()
+}
+
+/// The regression pin of the `seed` formulation: the default study of the previous release
+/// (then the only formulation, with 20 W of avionics) reproduced by `--formulation seed`,
+/// with the only changes the avionics default (20 → 14 W) and the corrected mission distance
+/// allow. The fixture copies that release's summary.json (its `_source` says so).
+#[test]
+fn seed_formulation_reproduces_the_previous_release_with_margins_shifted_by_the_avionics_change() {
+    let base: serde_json::Value =
+        serde_json::from_str(include_str!("fixtures/seed_summary_previous_release.json")).unwrap();
+    let d = scratch_dir("seed-pin");
+    let f = study_file(&d, "");
+    let o = run(&["optimize", f.to_str().unwrap(), "--quiet", "--formulation", "seed"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&d.join("out"));
+    assert_eq!(s["formulation"], "seed");
+    assert_eq!(s["objectives"], base["objectives"]);
+    assert_eq!(s["constraints"], base["constraints"]);
+    assert_eq!(s["front_size"], base["front_size"]);
+    let shift = base["avionics_w_then"].as_f64().unwrap() - 14.0;
+    assert_eq!(shift, 6.0);
+    let daylight_s = 14.75 * 86400.0;
+    let num = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or_else(|| panic!("{k} in {v}"));
+    // Same to rounding: the optimizer sees f2 shifted by a constant, which moves no
+    // comparison; 1e-9 allows for the last bits of the shifted sums.
+    let same = |a: f64, b: f64, what: &str| assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{what}: {a} vs {b}");
+    for who in ["initial", "chosen"] {
+        let (n, b) = (&s[who], &base[who]);
+        for k in [
+            "radius_m",
+            "width_m",
+            "aspect_ratio",
+            "tractive_coefficient",
+            "max_sinkage_m",
+            "wheel_mass_kg",
+        ] {
+            same(num(n, k), num(b, k), &format!("{who}.{k}"));
+        }
+        for k in ["power_margin_w", "min_power_margin_w"] {
+            same(num(n, k), num(b, k) + shift, &format!("{who}.{k}"));
+        }
+        let (ns, bs) = (n["states"].as_array().unwrap(), b["states"].as_array().unwrap());
+        assert_eq!(ns.len(), bs.len());
+        let mut distance = 0.0;
+        for (a, b) in ns.iter().zip(bs) {
+            same(
+                num(a, "tractive_coefficient"),
+                num(b, "tractive_coefficient"),
+                "state tc",
+            );
+            same(num(a, "power_obtained_w"), num(b, "power_obtained_w"), "state Pobt");
+            same(num(a, "power_used_w"), num(b, "power_used_w") - shift, "state Pused");
+            same(
+                num(a, "power_margin_w"),
+                num(b, "power_margin_w") + shift,
+                "state margin",
+            );
+            // The corrected distance from the previous release's own numbers: the drive
+            // fraction clamp((Pobt − 14 W)/Pdrive, 0, 1), Pdrive = Pused − 20 W.
+            let pdrive = num(b, "power_used_w") - 20.0;
+            let fraction = ((num(b, "power_obtained_w") - 14.0) / pdrive).clamp(0.0, 1.0);
+            let expected = 0.05 * daylight_s * fraction;
+            same(num(a, "mission_distance_m"), expected, "state distance");
+            distance += expected / ns.len() as f64;
+        }
+        same(
+            num(n, "mission_distance_m"),
+            distance,
+            &format!("{who}.mission_distance_m"),
+        );
+    }
+}
+
+#[test]
+fn mission_distance_is_zero_when_the_avionics_exceed_the_supply() {
+    let d = scratch_dir("avionics");
+    // 20 W of avionics against the 16.9–17.5 W the panel gives.
+    let f = study_file(
+        &d,
+        "[platform]\navionics_w = 20.0\n[optimization]\npop_size = 8\nn_gen = 1\n",
+    );
+    let o = run(&["optimize", f.to_str().unwrap(), "--quiet", "--formulation", "seed"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&d.join("out"));
+    assert_eq!(
+        s["initial"]["mission_distance_m"].as_f64(),
+        Some(0.0),
+        "{}",
+        s["initial"]
+    );
+    for st in s["initial"]["states"].as_array().unwrap() {
+        assert_eq!(st["mission_distance_m"].as_f64(), Some(0.0));
+        assert_eq!(st["drive_fraction"].as_f64(), Some(0.0));
+        assert_eq!(st["distance_limit"], "avionics exceed supply");
+    }
+}
+
+#[test]
+fn study_file_mistakes_in_the_formulation_stowage_and_mass_law_are_one_line_each() {
+    let d = scratch_dir("mistakes");
+    let f = d.join("s.toml");
+    for (text, key, line, valid) in [
+        (
+            "[study]\nformulation = \"balanced\"\n",
+            "study.formulation",
+            "line 2",
+            "seed, operating-point",
+        ),
+        (
+            "[constraints]\naspect_ratio = [0.4, 0.8]\nstowage_diameter_m = -0.2\n",
+            "constraints.stowage_diameter_m",
+            "line 3",
+            "(0, 20)",
+        ),
+        (
+            "[drive_mass]\nlaw = \"power\"\n",
+            "drive_mass.law",
+            "line 2",
+            "coefficient_kg, exponent",
+        ),
+    ] {
+        std::fs::write(&f, text).unwrap();
+        let o = run(&["study", f.to_str().unwrap(), "--quiet"]);
+        assert!(!o.status.success(), "{text}");
+        let e = stderr(&o);
+        assert!(e.contains(key) && e.contains(line) && e.contains(valid), "{text}: {e}");
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+    }
+}
+
+#[test]
+fn operating_point_is_the_default_and_the_report_shows_both_formulations() {
+    let d = scratch_dir("both");
+    let o = run(&["study", "--quick", "--quiet", "--out", d.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = summary(&d);
+    assert_eq!(s["formulation"], "operating-point");
+    assert_eq!(
+        s["objectives"],
+        serde_json::json!(["capability", "power_margin_w", "mobility_mass_kg"])
+    );
+    let f = s["formulations"].as_array().unwrap();
+    assert_eq!(f.len(), 2);
+    assert_eq!(f[1]["formulation"], "seed");
+    assert!(f[1]["f2_vs_f1"]["r_squared"].is_number(), "{}", f[1]);
+    assert!(f[0]["front_extent"].as_array().unwrap().len() == 3);
+    let w = s["seed_wheels"].as_array().unwrap();
+    assert_eq!(w.len(), 2);
+    assert_eq!(w[0]["by_formulation"].as_array().unwrap().len(), 2);
+    // Mass closure: the initial design carries the platform's 20 kg.
+    assert!((s["initial"]["rover_mass_kg"].as_f64().unwrap() - 20.0).abs() < 1e-9);
+    let html = std::fs::read_to_string(d.join("report.html")).unwrap();
+    for needle in [
+        "Formulations side by side",
+        "seed's wheels under both formulations",
+        "2-D projections",
+        "R² =",
+    ] {
+        assert!(html.contains(needle), "report lacks {needle}");
+    }
 }

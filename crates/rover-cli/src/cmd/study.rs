@@ -6,11 +6,12 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use rover_design::moo::{Control, Nsga2, Nsga2State};
 use rover_design::study::{
-    DesignEvaluator, Fidelity, Optimization, StudySpec, WheelProblem, power_curve, run_scenarios, summarize,
-    verify_testbed,
+    DesignEvaluator, Fidelity, Formulation, Optimization, StudySpec, WheelProblem, power_curve, run_scenarios,
+    summarize, verify_testbed,
 };
 use rover_io::moo_files::{read_checkpoint, write_checkpoint};
-use rover_io::study::{DEFAULT_STUDY, LoadedStudy, StudyOutputs, default_study, load_study, write_outputs};
+use rover_io::study::report::{FormulationRun, SEED_POINTS, SeedWheel};
+use rover_io::study::{DEFAULT_STUDY, LoadedStudy, StudyOutputs, load_study_as, write_outputs};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -35,6 +36,12 @@ pub struct StudyArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
+    /// The formulation of the objectives, replacing the file's `[study] formulation`.
+    #[arg(long, value_parser = ["seed", "operating-point"])]
+    pub formulation: Option<String>,
+    /// Skip the other formulation's optimization and the seed's wheels under both.
+    #[arg(long)]
+    pub no_compare: bool,
 }
 
 /// `rover-mdo study`.
@@ -59,10 +66,7 @@ pub enum Stages {
 }
 
 fn load(a: &StudyArgs) -> Result<LoadedStudy> {
-    let mut s = match &a.file {
-        Some(f) => load_study(f)?,
-        None => default_study()?,
-    };
+    let mut s = load_study_as(a.file.as_deref(), a.formulation.as_deref())?;
     if a.quick {
         quicken(&mut s.spec);
     }
@@ -160,6 +164,54 @@ pub fn optimize(
     Ok(summarize(spec, &problem, state)?)
 }
 
+/// The study under its other formulation (quasi-static, without checkpoints) and the seed's
+/// two reported wheels evaluated under both formulations.
+fn compare_formulations(
+    a: &StudyArgs,
+    spec: &StudySpec,
+    qs: &DesignEvaluator,
+) -> Result<(Option<FormulationRun>, Vec<SeedWheel>)> {
+    let other_name = match spec.formulation {
+        Formulation::Seed => "operating-point",
+        Formulation::OperatingPoint => "seed",
+    };
+    let mut other = load_study_as(a.file.as_deref(), Some(other_name))?;
+    if a.quick {
+        quicken(&mut other.spec);
+    }
+    let ospec = other.spec;
+    let oev = DesignEvaluator::new(&ospec, Fidelity::QuasiStatic)?;
+    let optimization = optimize(&ospec, &oev, None, false, true)?;
+    let seed_wheels = SEED_POINTS
+        .iter()
+        .map(|p| {
+            let design = rover_design::study::WheelDesign {
+                radius_m: p.1,
+                width_m: p.2,
+                grousers: spec.initial.grousers,
+            };
+            let mut by = vec![
+                (spec.formulation, qs.evaluate(&design)),
+                (ospec.formulation, oev.evaluate(&design)),
+            ];
+            by.sort_by_key(|(f, _)| f.name());
+            SeedWheel {
+                name: p.0.to_string(),
+                design,
+                by_formulation: by,
+            }
+        })
+        .collect();
+    Ok((
+        Some(FormulationRun {
+            initial: oev.evaluate(&ospec.initial),
+            spec: ospec,
+            optimization,
+        }),
+        seed_wheels,
+    ))
+}
+
 /// Run a study's stages and write its outputs; returns them.
 pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<StudyOutputs> {
     let spec = &study.spec;
@@ -235,6 +287,20 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
         } else {
             Vec::new()
         };
+        // The other formulation, quasi-static, and the seed's wheels under both.
+        let (other, seed_wheels) = if stages == Stages::All && !a.no_compare {
+            let t = Instant::now();
+            let sp = spinner(a.quiet, "the other formulation");
+            let r = compare_formulations(a, spec, &qs)?;
+            sp.finish_and_clear();
+            timings.push((
+                "other formulation (quasi-static)".to_string(),
+                t.elapsed().as_secs_f64(),
+            ));
+            r
+        } else {
+            (None, Vec::new())
+        };
         let testbed = if stages == Stages::All && spec.testbed.enabled {
             let t = Instant::now();
             let sp = spinner(a.quiet, "testbed verification and calibration");
@@ -257,6 +323,8 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
             testbed,
             timings_s: Vec::new(),
             threads,
+            other,
+            seed_wheels,
         })
     })?;
     let mut outputs = outputs;
@@ -275,39 +343,42 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
 
 fn print_summary(o: &StudyOutputs, out: &Path) {
     println!("{}", o.spec.name);
-    let line = |name: &str, r: f64, b: f64, tc: f64, pm: f64| {
+    println!("  formulation {}", o.spec.formulation.name());
+    let line = |name: &str, r: f64, b: f64, m: &rover_design::study::DesignMetrics| {
         println!(
-            "  {name:<10} r {:6.4} m  b {:6.4} m  b/(2r) {:5.3}  tractive coefficient {tc:7.4}  power margin {pm:8.3} W",
+            "  {name:<10} r {:6.4} m  b {:6.4} m  b/(2r) {:5.3}  tractive coefficient {:7.4}  capability {:7.4}  power margin {:8.3} W  mobility mass {:6.3} kg",
             r,
             b,
-            b / (2.0 * r)
+            b / (2.0 * r),
+            m.tractive_coefficient(),
+            m.capability(),
+            m.power_margin_w(),
+            m.mobility_mass_kg()
         );
     };
     if let Ok(m) = &o.initial {
-        line(
-            "initial",
-            o.spec.initial.radius_m,
-            o.spec.initial.width_m,
-            m.tractive_coefficient(),
-            m.power_margin_w(),
-        );
+        line("initial", o.spec.initial.radius_m, o.spec.initial.width_m, m);
     }
     if let Some(opt) = &o.optimization {
         match (&opt.chosen, &opt.infeasible_report) {
-            (Some(c), _) => line(
-                "chosen",
-                c.radius_m,
-                c.width_m,
-                c.metrics.tractive_coefficient(),
-                c.metrics.power_margin_w(),
-            ),
+            (Some(c), _) => line("chosen", c.radius_m, c.width_m, &c.metrics),
             (None, Some(r)) => println!("  no feasible design: {r}"),
             (None, None) => {}
         }
         println!("  front: {} designs", opt.front.len());
     }
+    if let Some(r) = &o.other
+        && let Some(c) = &r.optimization.chosen
+    {
+        line(
+            &format!("{} chosen", r.spec.formulation.name()),
+            c.radius_m,
+            c.width_m,
+            &c.metrics,
+        );
+    }
     for (k, v) in &o.timings_s {
-        println!("  {k:<28} {v:8.3} s");
+        println!("  {k:<34} {v:8.3} s");
     }
     println!("  wrote {}", out.join("report.html").display());
 }

@@ -2,8 +2,9 @@
 //! into objectives and constraints (seed eqs. 23–24, MODEL.md §5).
 
 use super::evaluate::{EvalContext, power_obtained};
+use super::operating::StateError;
 use super::platform::{DrivingState, Platform, WheelDesign};
-use super::spec::{Constraint, Fidelity, Objective, StudySpec, SunModel};
+use super::spec::{Constraint, Fidelity, Formulation, Objective, StudySpec, SunModel};
 use crate::error::Result;
 use rover_physics::PhysicsError;
 use rover_physics::rover::RoverParams;
@@ -25,8 +26,40 @@ pub struct StateMetrics {
     pub max_sinkage_m: f64,
     /// Mean wheel torque \[N m\].
     pub mean_torque_nm: f64,
-    /// Distance reachable over the mission daylight: v × daylight × min(1, Pobt/Pused) \[m\].
+    /// Distance reachable over the mission daylight: v × daylight × the drive fraction
+    /// \[m\].
     pub mission_distance_m: f64,
+    /// Drawbar-pull coefficient at λ = 0.2 net of the slope, (ΣFx(0.2) − m g sin θ)/ΣFz
+    /// \[-\].
+    pub capability: f64,
+    /// Σ drive power (Pused less the avionics) \[W\].
+    pub drive_power_w: f64,
+    /// Slip of the state: the commanded one (`seed`) or the balancing one \[-\].
+    pub slip: f64,
+    /// Slip angle of the state \[rad\] (0 under `seed`).
+    pub slip_angle_rad: f64,
+    /// Largest |wheel torque| \[N m\].
+    pub peak_torque_nm: f64,
+    /// Fraction of the daylight the rover can drive, clamp((Pobt − Pavionics)/Pdrive, 0, 1)
+    /// \[-\].
+    pub drive_fraction: f64,
+    /// What sets the drive fraction: `full daylight`, `power-limited` or `avionics exceed
+    /// supply`.
+    pub distance_limit: &'static str,
+}
+
+/// The fraction of the daylight a rover can drive: the surplus of the supply over the
+/// always-on avionics, over the drive power, clamped to [0, 1]; with what sets it. Zero
+/// when the avionics alone take the whole supply.
+pub fn drive_fraction(power_obtained_w: f64, avionics_w: f64, drive_power_w: f64) -> (f64, &'static str) {
+    let surplus = power_obtained_w - avionics_w;
+    if surplus <= 0.0 {
+        (0.0, "avionics exceed supply")
+    } else if drive_power_w <= surplus {
+        (1.0, "full daylight")
+    } else {
+        (surplus / drive_power_w, "power-limited")
+    }
 }
 
 /// A design over all the states.
@@ -36,6 +69,11 @@ pub struct DesignMetrics {
     pub states: Vec<StateMetrics>,
     /// Mass of the wheels \[kg\].
     pub wheel_mass_kg: f64,
+    /// Mass of the drives \[kg\].
+    pub drive_mass_kg: f64,
+    /// Mass of the rover \[kg\]: fixed mass + wheels + drives (`operating-point`), the
+    /// platform's mass (`seed`).
+    pub rover_mass_kg: f64,
 }
 
 impl DesignMetrics {
@@ -65,6 +103,18 @@ impl DesignMetrics {
     pub fn mission_distance_m(&self) -> f64 {
         self.mean(|s| s.mission_distance_m)
     }
+    /// Mean capability over the states \[-\].
+    pub fn capability(&self) -> f64 {
+        self.mean(|s| s.capability)
+    }
+    /// Mass of the mobility system, wheels and drives \[kg\].
+    pub fn mobility_mass_kg(&self) -> f64 {
+        self.wheel_mass_kg + self.drive_mass_kg
+    }
+    /// Largest |wheel torque| of any state \[N m\].
+    pub fn peak_torque_nm(&self) -> f64 {
+        self.states.iter().map(|s| s.peak_torque_nm).fold(0.0, f64::max)
+    }
     /// The value of an objective in its natural sign (maximised ones positive).
     pub fn value(&self, o: Objective) -> f64 {
         match o {
@@ -73,6 +123,8 @@ impl DesignMetrics {
             Objective::MaxSinkage => self.max_sinkage_m(),
             Objective::WheelMass => self.wheel_mass_kg,
             Objective::MissionDistance => self.mission_distance_m(),
+            Objective::Capability => self.capability(),
+            Objective::MobilityMass => self.mobility_mass_kg(),
         }
     }
 }
@@ -84,8 +136,8 @@ pub struct DesignFailure {
     pub state: String,
     /// How many states failed.
     pub failed_states: usize,
-    /// The model's error there (a buried wheel, for one).
-    pub error: PhysicsError,
+    /// The model's error there (a buried wheel, for one), or the stall.
+    pub error: StateError,
 }
 
 /// Evaluates designs for a study at one fidelity; cheap to share between threads.
@@ -97,11 +149,15 @@ pub struct DesignEvaluator {
     spec_dynamic: Option<DynamicSettings>,
     wheel_mass: super::spec::WheelMass,
     speed_m_s: Vec<f64>,
+    initial_drive_kg: f64,
 }
 
 #[derive(Debug, Clone)]
 struct DynamicSettings {
+    /// Slip-hold runs: every wheel at the state's slip, the speed held by a drawbar load.
     scenarios: Vec<(Scenario, Plane)>,
+    /// Free-rover runs at the commanded speed (the `operating-point` formulation's).
+    free: Vec<(Scenario, Plane)>,
     panel: rover_physics::solar::Panel,
 }
 
@@ -188,7 +244,8 @@ pub fn scenario_for_state(
 
 impl DesignEvaluator {
     /// Set up the evaluation of a study at `fidelity`: the power obtained in each state is
-    /// computed once here.
+    /// computed once here, and under the `operating-point` formulation the platform's fixed
+    /// mass is closed over the initial design ([`EvalContext::close_platform`]).
     pub fn new(spec: &StudySpec, fidelity: Fidelity) -> Result<DesignEvaluator> {
         let mut power = Vec::with_capacity(spec.states.len());
         for s in &spec.states {
@@ -202,24 +259,56 @@ impl DesignEvaluator {
             )?;
             power.push(p);
         }
-        let ctx = EvalContext {
+        let mut ctx = EvalContext {
             platform: spec.platform.clone(),
             soil: spec.soil.clone(),
             contact: spec.contact,
             states: spec.states.clone(),
             power_obtained_w: power,
             mission_daylight_s: spec.solar.mission_daylight_s,
+            formulation: spec.formulation,
+            drive: spec.drive,
+            wheel_mass: spec.wheel_mass,
+            fixed_mass_kg: spec.platform.mass_kg,
+            peak_state: 0,
+        };
+        let initial_drive_kg = match spec.formulation {
+            Formulation::Seed => 0.0,
+            Formulation::OperatingPoint => {
+                ctx.close_platform(&spec.initial)
+                    .map_err(|(state, e)| crate::error::DesignError::Inconsistent {
+                        field: "design.initial_radius_m".into(),
+                        reason: format!(
+                            "the initial design sets the platform's fixed mass, but it has no operating point in state {state}: {e}"
+                        ),
+                    })?
+            }
         };
         let spec_dynamic = match fidelity {
             Fidelity::QuasiStatic => None,
-            Fidelity::Dynamic => Some(DynamicSettings {
-                scenarios: spec
+            Fidelity::Dynamic => {
+                let scenarios: Vec<(Scenario, Plane)> = spec
                     .states
                     .iter()
                     .map(|s| scenario_for_state(spec, s, spec.dynamic_duration_s, spec.dynamic_dt_s))
-                    .collect::<std::result::Result<_, _>>()?,
-                panel: spec.solar.panel,
-            }),
+                    .collect::<std::result::Result<_, _>>()?;
+                let free = scenarios
+                    .iter()
+                    .zip(&spec.states)
+                    .map(|((sc, plane), st)| {
+                        let mut f = sc.clone();
+                        f.drive = sim::Drive::Speed {
+                            speed_m_s: st.speed_m_s,
+                        };
+                        (f, *plane)
+                    })
+                    .collect();
+                Some(DynamicSettings {
+                    scenarios,
+                    free,
+                    panel: spec.solar.panel,
+                })
+            }
         };
         Ok(DesignEvaluator {
             ctx,
@@ -227,6 +316,7 @@ impl DesignEvaluator {
             spec_dynamic,
             wheel_mass: spec.wheel_mass,
             speed_m_s: spec.states.iter().map(|s| s.speed_m_s).collect(),
+            initial_drive_kg,
         })
     }
 
@@ -235,14 +325,64 @@ impl DesignEvaluator {
         self.fidelity
     }
 
+    /// The formulation.
+    pub fn formulation(&self) -> Formulation {
+        self.ctx.formulation
+    }
+
     /// Evaluate a design in every state.
     pub fn evaluate(&self, design: &WheelDesign) -> std::result::Result<DesignMetrics, DesignFailure> {
         let n = self.ctx.states.len();
+        let wheels = self.ctx.platform.wheel_count as f64;
+        let (results, drive_mass_kg, rover_mass_kg): (Vec<std::result::Result<StateMetrics, StateError>>, f64, f64) =
+            match (self.ctx.formulation, &self.spec_dynamic) {
+                (Formulation::OperatingPoint, Some(d)) => {
+                    // The mass closes quasi-statically (the drive is sized from the
+                    // operating-point torques); the simulator then drives that rover.
+                    let op = self.ctx.evaluate_operating(design, self.initial_drive_kg);
+                    let rs = if op.states.iter().any(|s| s.is_err()) {
+                        op.states
+                            .into_iter()
+                            .map(|s| s.map(|s| self.op_metrics(0, &s)))
+                            .collect()
+                    } else {
+                        (0..n)
+                            .map(|k| self.dynamic_op_state(d, design, &op, k).map_err(StateError::Model))
+                            .collect()
+                    };
+                    (rs, wheels * op.drive_mass_kg, op.rover_mass_kg)
+                }
+                (Formulation::OperatingPoint, None) => {
+                    let op = self.ctx.evaluate_operating(design, self.initial_drive_kg);
+                    let rs = op
+                        .states
+                        .into_iter()
+                        .enumerate()
+                        .map(|(k, s)| s.map(|s| self.op_metrics(k, &s)))
+                        .collect();
+                    (rs, wheels * op.drive_mass_kg, op.rover_mass_kg)
+                }
+                _ => {
+                    let rs: Vec<_> = (0..n)
+                        .map(|k| self.state(design, k).map_err(StateError::Model))
+                        .collect();
+                    let peak = rs
+                        .iter()
+                        .filter_map(|r| r.as_ref().ok())
+                        .map(|m| m.peak_torque_nm)
+                        .fold(0.0, f64::max);
+                    (
+                        rs,
+                        wheels * self.ctx.drive.mass.mass_kg(peak),
+                        self.ctx.platform.mass_kg,
+                    )
+                }
+            };
         let mut states = Vec::with_capacity(n);
-        let mut first: Option<(usize, PhysicsError)> = None;
+        let mut first: Option<(usize, StateError)> = None;
         let mut failed = 0;
-        for k in 0..n {
-            match self.state(design, k) {
+        for (k, r) in results.into_iter().enumerate() {
+            match r {
                 Ok(m) => states.push(m),
                 Err(e) => {
                     failed += 1;
@@ -261,18 +401,123 @@ impl DesignEvaluator {
         }
         Ok(DesignMetrics {
             states,
-            wheel_mass_kg: self.ctx.platform.wheel_count as f64 * self.wheel_mass.of(design),
+            wheel_mass_kg: wheels * self.wheel_mass.of(design),
+            drive_mass_kg,
+            rover_mass_kg,
+        })
+    }
+
+    fn distance(&self, k: usize, pobt: f64, drive_w: f64) -> (f64, f64, &'static str) {
+        let (fraction, limit) = drive_fraction(pobt, self.ctx.platform.avionics_w, drive_w);
+        (
+            self.speed_m_s[k] * self.ctx.mission_daylight_s * fraction,
+            fraction,
+            limit,
+        )
+    }
+
+    fn op_metrics(&self, k: usize, s: &super::evaluate::OpState) -> StateMetrics {
+        let p = &s.point;
+        let (mission_distance_m, drive_fraction, distance_limit) =
+            self.distance(k, s.power_obtained_w, p.drive_power_w);
+        StateMetrics {
+            tractive_coefficient: s.tractive_coefficient,
+            power_used_w: p.drive_power_w + self.ctx.platform.avionics_w,
+            power_obtained_w: s.power_obtained_w,
+            power_margin_w: s.power_margin_w,
+            max_sinkage_m: s.max_sinkage_m,
+            mean_torque_nm: p.wheels.iter().map(|w| w.forces.ty_nm).sum::<f64>() / 4.0,
+            mission_distance_m,
+            capability: s.capability,
+            drive_power_w: p.drive_power_w,
+            slip: p.slip,
+            slip_angle_rad: p.slip_angle_rad,
+            peak_torque_nm: p.peak_torque_nm,
+            drive_fraction,
+            distance_limit,
+        }
+    }
+
+    /// State `k` of the `operating-point` formulation through the simulator: the rover of
+    /// the closed mass (its wheels' masses and inertias with their drives) driven free at the
+    /// commanded speed gives the operating point, its power (the gearmotor on each wheel's
+    /// speed and motor torque, sampled after the transient), sinkage and torque; a
+    /// slip-hold run at λ = 0.2 gives the capability.
+    fn dynamic_op_state(
+        &self,
+        d: &DynamicSettings,
+        design: &WheelDesign,
+        op: &super::evaluate::OpDesign,
+        k: usize,
+    ) -> std::result::Result<StateMetrics, PhysicsError> {
+        let st = &self.ctx.states[k];
+        let platform = self.ctx.platform.with_mass(op.rover_mass_kg);
+        let mut params = rover_params(&platform, d.panel, design)?;
+        params.wheel_mass_kg = op.wheel_mass_kg + op.drive_mass_kg;
+        let rover = params.build()?;
+        let wt = WheelTerrain::new(
+            rover.params().wheel,
+            self.ctx.soil.clone(),
+            self.ctx.contact_for(k),
+            self.ctx.platform.gravity_m_s2,
+        )?;
+        let (fsc, fplane) = &d.free[k];
+        let free = sim::simulate(&rover, &wt, fplane, fsc, &mut |_| {})?;
+        let (ssc, splane) = &d.scenarios[k];
+        let hold = sim::simulate(&rover, &wt, splane, ssc, &mut |_| {})?.summary;
+        let steady: Vec<&sim::Row> = free.rows.iter().filter(|r| r.t_s >= fsc.settle_s).collect();
+        let n = steady.len().max(1) as f64;
+        let regen = self.ctx.platform.regenerative_braking;
+        let drive_w = steady
+            .iter()
+            .map(|r| {
+                r.wheels
+                    .iter()
+                    .map(|w| self.ctx.drive.model.power_w(w.omega_rad_s, w.motor_torque_nm, regen))
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            / n;
+        let mean_wheel = |f: fn(&sim::WheelState) -> f64| {
+            steady
+                .iter()
+                .map(|r| r.wheels.iter().map(f).sum::<f64>() / r.wheels.len().max(1) as f64)
+                .sum::<f64>()
+                / n
+        };
+        let s = &free.summary;
+        let pobt = s.mission_power_obtained_mean_w;
+        let (mission_distance_m, drive_fraction, distance_limit) = self.distance(k, pobt, drive_w);
+        let slope_share = st.slope_rad.tan() / st.side_slope_rad.cos();
+        Ok(StateMetrics {
+            tractive_coefficient: hold.tractive_coefficient_mean,
+            power_used_w: drive_w + self.ctx.platform.avionics_w,
+            power_obtained_w: pobt,
+            power_margin_w: pobt - self.ctx.platform.avionics_w - drive_w,
+            max_sinkage_m: s.sinkage_max_m,
+            mean_torque_nm: s.torque_mean_nm,
+            mission_distance_m,
+            capability: hold.tractive_coefficient_mean - slope_share,
+            drive_power_w: drive_w,
+            slip: mean_wheel(|w| w.slip),
+            slip_angle_rad: mean_wheel(|w| w.slip_angle_rad),
+            peak_torque_nm: s.torque_max_nm,
+            drive_fraction,
+            distance_limit,
         })
     }
 
     fn state(&self, design: &WheelDesign, k: usize) -> std::result::Result<StateMetrics, PhysicsError> {
-        let distance = |pobt: f64, pused: f64| {
-            let fraction = if pused > 0.0 { (pobt / pused).min(1.0) } else { 1.0 };
-            self.speed_m_s[k] * self.ctx.mission_daylight_s * fraction.max(0.0)
-        };
+        let st = &self.ctx.states[k];
+        // Net of the slope at the platform's mass: m g sin θ / ΣFz with ΣFz = m g cos θ cos φ.
+        let slope_share = st.slope_rad.tan() / st.side_slope_rad.cos();
+        let avionics = self.ctx.platform.avionics_w;
         match &self.spec_dynamic {
             None => {
                 let e = self.ctx.evaluate_state(design, k)?;
+                let drive_w = e.power_used_w - avionics;
+                let (mission_distance_m, drive_fraction, distance_limit) =
+                    self.distance(k, e.power_obtained_w, drive_w);
                 Ok(StateMetrics {
                     tractive_coefficient: e.tractive_coefficient,
                     power_used_w: e.power_used_w,
@@ -280,7 +525,14 @@ impl DesignEvaluator {
                     power_margin_w: e.power_margin_w,
                     max_sinkage_m: e.max_sinkage_m,
                     mean_torque_nm: e.mean_torque_nm,
-                    mission_distance_m: distance(e.power_obtained_w, e.power_used_w),
+                    mission_distance_m,
+                    capability: e.tractive_coefficient - slope_share,
+                    drive_power_w: drive_w,
+                    slip: st.slip,
+                    slip_angle_rad: 0.0,
+                    peak_torque_nm: e.wheels.iter().map(|w| w.torque_nm.abs()).fold(0.0, f64::max),
+                    drive_fraction,
+                    distance_limit,
                 })
             }
             Some(d) => {
@@ -293,6 +545,9 @@ impl DesignEvaluator {
                     sc.gravity_m_s2,
                 )?;
                 let s = sim::simulate(&rover, &wt, plane, sc, &mut |_| {})?.summary;
+                let drive_w = s.power_used_mean_w - avionics;
+                let (mission_distance_m, drive_fraction, distance_limit) =
+                    self.distance(k, s.mission_power_obtained_mean_w, drive_w);
                 Ok(StateMetrics {
                     tractive_coefficient: s.tractive_coefficient_mean,
                     power_used_w: s.power_used_mean_w,
@@ -300,7 +555,14 @@ impl DesignEvaluator {
                     power_margin_w: s.power_margin_w,
                     max_sinkage_m: s.sinkage_max_m,
                     mean_torque_nm: s.torque_mean_nm,
-                    mission_distance_m: distance(s.mission_power_obtained_mean_w, s.power_used_mean_w),
+                    mission_distance_m,
+                    capability: s.tractive_coefficient_mean - slope_share,
+                    drive_power_w: drive_w,
+                    slip: st.slip,
+                    slip_angle_rad: 0.0,
+                    peak_torque_nm: s.torque_max_nm,
+                    drive_fraction,
+                    distance_limit,
                 })
             }
         }
@@ -326,6 +588,7 @@ pub fn objectives_and_constraints(
     g: &mut [f64],
 ) {
     let ar = design.aspect_ratio();
+    let outer_diameter = 2.0 * (design.radius_m + design.grousers.height_m);
     let mut rows = g.iter_mut();
     let mut push = |v: f64| {
         if let Some(r) = rows.next() {
@@ -342,6 +605,7 @@ pub fn objectives_and_constraints(
                         push(min - ar);
                         push(ar - max);
                     }
+                    Constraint::StowageDiameter { max_m } => push(outer_diameter - max_m),
                     _ => push(0.0),
                 }
             }
@@ -361,6 +625,8 @@ pub fn objectives_and_constraints(
                     Constraint::MinPowerMargin { min_w } => push(min_w - m.min_power_margin_w()),
                     Constraint::MaxSinkage { max_m } => push(m.max_sinkage_m() - max_m),
                     Constraint::MaxWheelMass { max_kg } => push(m.wheel_mass_kg - max_kg),
+                    Constraint::MaxWheelTorque { max_nm } => push(m.peak_torque_nm() - max_nm),
+                    Constraint::StowageDiameter { max_m } => push(outer_diameter - max_m),
                 }
             }
         }

@@ -10,11 +10,14 @@
 //! The power obtained, which depends on the attitude but not on the wheel, is computed once
 //! per state by [`power_obtained`].
 
+use super::drive::DriveTrain;
+use super::operating::{self, Demand, OperatingPoint, StateError};
 use super::platform::{DrivingState, Platform, WheelDesign};
+use super::spec::{Formulation, WheelMass};
 use rover_physics::PhysicsError;
 use rover_physics::soil::Soil;
 use rover_physics::solar::{Attitude, Panel, Site, SubsolarModel, TimeGrid, series};
-use rover_physics::wheel::{ContactParams, WheelTerrain};
+use rover_physics::wheel::{ContactParams, ShearMode, WheelTerrain};
 
 /// One wheel in one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -66,7 +69,56 @@ pub struct EvalContext {
     pub power_obtained_w: Vec<f64>,
     /// Length of the mission's daylight \[s\].
     pub mission_daylight_s: f64,
+    /// How the objectives are posed.
+    pub formulation: Formulation,
+    /// The drive train.
+    pub drive: DriveTrain,
+    /// The wheel mass model.
+    pub wheel_mass: WheelMass,
+    /// The platform's fixed mass, everything but the wheels and the drives \[kg\]
+    /// ([`EvalContext::close_platform`]); the platform's total until then.
+    pub fixed_mass_kg: f64,
+    /// The state of the initial design's largest wheel torque, where the mass closure
+    /// starts ([`EvalContext::evaluate_operating`]).
+    pub peak_state: usize,
 }
+
+/// A design in one state at its operating point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpState {
+    /// The balancing point.
+    pub point: OperatingPoint,
+    /// (ΣFx(λ = 0.2) − m g sin θ)/ΣFz at the balancing slip angle \[-\].
+    pub capability: f64,
+    /// ΣFx/ΣFz at λ = 0.2 \[-\].
+    pub tractive_coefficient: f64,
+    /// Power obtained \[W\].
+    pub power_obtained_w: f64,
+    /// Pobt − Pavionics − Σ drive power \[W\].
+    pub power_margin_w: f64,
+    /// Largest wheel sinkage at the operating point \[m\].
+    pub max_sinkage_m: f64,
+}
+
+/// A design under the `operating-point` formulation, its mass closed over its wheels and
+/// drives.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OpDesign {
+    /// Rover mass: fixed mass + wheels + drives \[kg\].
+    pub rover_mass_kg: f64,
+    /// Mass of one wheel \[kg\].
+    pub wheel_mass_kg: f64,
+    /// Mass of one drive, sized from the peak torque \[kg\].
+    pub drive_mass_kg: f64,
+    /// Evaluations of all the states the mass closure took.
+    pub closure_iterations: usize,
+    /// Per state, or why it has no value.
+    pub states: Vec<Result<OpState, StateError>>,
+}
+
+/// The mass closure stops when the drive mass the peak torque asks for is within this of
+/// the drive mass in the loads \[kg\] (a milligram).
+pub const MASS_TOLERANCE_KG: f64 = 1e-6;
 
 /// Why a design could not be evaluated in a state.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,6 +179,170 @@ impl EvalContext {
             mean_torque_nm: wheels.iter().map(|w| w.torque_nm).sum::<f64>() / 4.0,
             wheels,
         })
+    }
+
+    /// The demand of state `k` on the wheels of a rover of mass `mass_kg`: static loads,
+    /// the traction and lateral force that balance the weight on the slope.
+    pub fn demand(&self, k: usize, mass_kg: f64) -> Result<Demand, PhysicsError> {
+        let state = &self.states[k];
+        let platform = self.platform.with_mass(mass_kg);
+        let w = platform.weight_n();
+        Ok(Demand {
+            loads_n: platform.wheel_loads(state.slope_rad, state.side_slope_rad)?,
+            fx_n: w * state.slope_rad.sin() + state.towed_load_n,
+            fy_n: w * state.slope_rad.cos() * state.side_slope_rad.sin(),
+            weight_n: w,
+            speed_m_s: state.speed_m_s,
+        })
+    }
+
+    /// The wheel model of state `k`: the resultant shear law where the state needs a slip
+    /// angle (a side slope), the study's contact model elsewhere.
+    pub fn state_model(&self, design: &WheelDesign, k: usize) -> Result<WheelTerrain, PhysicsError> {
+        WheelTerrain::new(
+            design.geometry()?,
+            self.soil.clone(),
+            self.contact_for(k),
+            self.platform.gravity_m_s2,
+        )
+    }
+
+    /// The contact model of state `k` ([`EvalContext::state_model`]).
+    pub fn contact_for(&self, k: usize) -> ContactParams {
+        let mut contact = self.contact;
+        if self.states[k].side_slope_rad != 0.0 {
+            contact.shear = ShearMode::Resultant;
+        }
+        contact
+    }
+
+    /// State `k` at its operating point, for a rover of mass `mass_kg`.
+    pub fn operating_state(&self, design: &WheelDesign, k: usize, mass_kg: f64) -> Result<OpState, StateError> {
+        let model = self.state_model(design, k)?;
+        let d = self.demand(k, mass_kg)?;
+        let point = operating::solve(&model, &d, &self.drive.model, self.platform.regenerative_braking)?;
+        let mut warm = point.wheels.map(|w| Some(w.forces.sinkage_m));
+        let at_02 = operating::wheel_forces(&model, &d.loads_n, 0.2, point.slip_angle_rad, &mut warm)?;
+        let fx02: f64 = at_02.iter().map(|f| f.fx_n).sum();
+        let fz: f64 = d.loads_n.iter().sum();
+        let slope_pull = d.weight_n * self.states[k].slope_rad.sin();
+        let power_obtained_w = self.power_obtained_w[k];
+        Ok(OpState {
+            capability: (fx02 - slope_pull) / fz,
+            tractive_coefficient: fx02 / fz,
+            power_obtained_w,
+            power_margin_w: power_obtained_w - self.platform.avionics_w - point.drive_power_w,
+            max_sinkage_m: point.wheels.iter().map(|w| w.forces.sinkage_m).fold(0.0, f64::max),
+            point,
+        })
+    }
+
+    /// A design under the `operating-point` formulation. The rover's mass is the fixed
+    /// mass plus the design's wheels and drives, each drive sized from the peak wheel torque
+    /// over the states by the drive's mass law. The peak torque depends on the mass through
+    /// the loads, so the closure iterates: all states at the current mass, the drive mass
+    /// the peak asks for (predicted with the torque scaled by the mass ratio, a fixed point
+    /// of the law alone), until the drive mass in the loads and the one the peak asks for
+    /// agree within [`MASS_TOLERANCE_KG`]. A state that fails ends the closure.
+    pub fn evaluate_operating(&self, design: &WheelDesign, drive_guess_kg: f64) -> OpDesign {
+        let n = self.platform.wheel_count as f64;
+        let wheel_kg = self.wheel_mass.of(design);
+        let law = self.drive.mass;
+        let mass_of = |drive_kg: f64| self.fixed_mass_kg + n * (wheel_kg + drive_kg);
+        let mut drive_kg = drive_guess_kg;
+        let mut iterations = 0;
+        // The closure iterates on the state of the largest torque alone (the initial
+        // design's, at first), then evaluates the others at the closed mass; should another
+        // state need more torque, the closure runs again on that one.
+        let mut peak_state = self.peak_state.min(self.states.len() - 1);
+        loop {
+            let mut held = None;
+            loop {
+                iterations += 1;
+                let mass = mass_of(drive_kg);
+                let s = match self.operating_state(design, peak_state, mass) {
+                    Ok(s) => s,
+                    Err(_) => break,
+                };
+                let sized = law.mass_kg(s.point.peak_torque_nm);
+                if (sized - drive_kg).abs() <= MASS_TOLERANCE_KG || iterations >= 12 {
+                    held = Some(s);
+                    break;
+                }
+                // Predict the drive mass at which the peak torque, scaled with the mass,
+                // asks for itself.
+                let mut d = sized;
+                for _ in 0..50 {
+                    let next = law.mass_kg(s.point.peak_torque_nm * mass_of(d) / mass);
+                    if (next - d).abs() < 1e-15 {
+                        break;
+                    }
+                    d = next;
+                }
+                drive_kg = d;
+            }
+            let mass = mass_of(drive_kg);
+            let states: Vec<Result<OpState, StateError>> = (0..self.states.len())
+                .map(|k| match held.take() {
+                    Some(s) if k == peak_state => Ok(s),
+                    other => {
+                        held = other;
+                        self.operating_state(design, k, mass)
+                    }
+                })
+                .collect();
+            let top = states
+                .iter()
+                .enumerate()
+                .filter_map(|(k, s)| s.as_ref().ok().map(|s| (k, s.point.peak_torque_nm)))
+                .fold((peak_state, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            let sized = law.mass_kg(top.1.max(0.0));
+            let closed = (sized - drive_kg).abs() <= MASS_TOLERANCE_KG;
+            if states.iter().any(|s| s.is_err()) || closed || iterations >= 12 || top.0 == peak_state {
+                return OpDesign {
+                    rover_mass_kg: mass,
+                    wheel_mass_kg: wheel_kg,
+                    drive_mass_kg: drive_kg,
+                    closure_iterations: iterations,
+                    states,
+                };
+            }
+            peak_state = top.0;
+        }
+    }
+
+    /// Close the platform's mass over the initial design: with the platform's total mass
+    /// carried by `initial`, size its drives from its peak torque at that mass and set the
+    /// fixed mass to the total less its wheels and drives. Returns the initial design's
+    /// drive mass \[kg\].
+    pub fn close_platform(&mut self, initial: &WheelDesign) -> Result<f64, (String, StateError)> {
+        let total = self.platform.mass_kg;
+        let mut peak: f64 = 0.0;
+        for k in 0..self.states.len() {
+            let s = self
+                .operating_state(initial, k, total)
+                .map_err(|e| (self.states[k].name.clone(), e))?;
+            if s.point.peak_torque_nm > peak {
+                peak = s.point.peak_torque_nm;
+                self.peak_state = k;
+            }
+        }
+        let drive_kg = self.drive.mass.mass_kg(peak);
+        let n = self.platform.wheel_count as f64;
+        self.fixed_mass_kg = total - n * (self.wheel_mass.of(initial) + drive_kg);
+        if self.fixed_mass_kg <= 0.0 {
+            return Err((
+                "platform".into(),
+                StateError::Model(PhysicsError::Inconsistent {
+                    field: "platform.mass_kg".into(),
+                    reason: format!(
+                        "{total} kg does not cover the initial design's wheels and drives ({} kg)",
+                        n * (self.wheel_mass.of(initial) + drive_kg)
+                    ),
+                }),
+            ));
+        }
+        Ok(drive_kg)
     }
 
     /// Evaluate a design in every state; the first state where it fails makes it
@@ -195,6 +411,7 @@ pub fn power_obtained(
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::study::operating::Stall;
     use rover_physics::soil::preset;
     use rover_physics::solar::{MeanMotion, Mount};
 
@@ -208,11 +425,200 @@ pub(crate) mod tests {
             states: DrivingState::seed_states(),
             power_obtained_w: vec![power_w; 5],
             mission_daylight_s: 14.75 * 86400.0,
+            formulation: Formulation::Seed,
+            drive: DriveTrain::default(),
+            wheel_mass: WheelMass::default(),
+            fixed_mass_kg: 20.0,
+            peak_state: 0,
         }
     }
 
     fn ctx() -> EvalContext {
         context_with_power(25.0)
+    }
+
+    /// The reference platform under the operating-point formulation, its fixed mass closed
+    /// over the seed's initial wheel, with `power_w` obtained in every state.
+    pub(crate) fn op_context(power_w: f64) -> (EvalContext, f64) {
+        let mut c = context_with_power(power_w);
+        c.formulation = Formulation::OperatingPoint;
+        let d = c.close_platform(&WheelDesign::smooth(0.045, 0.06)).unwrap();
+        (c, d)
+    }
+
+    fn fresh_sum(
+        c: &EvalContext,
+        d: &WheelDesign,
+        k: usize,
+        p: &OperatingPoint,
+        f: impl Fn(&rover_physics::wheel::WheelForces) -> f64,
+    ) -> f64 {
+        // Recomputed from cold starts, independent of the solver's warm starts.
+        let m = c.state_model(d, k).unwrap();
+        p.wheels
+            .iter()
+            .map(|w| f(&m.equilibrium(w.load_n, p.slip, p.slip_angle_rad, None).unwrap().forces))
+            .sum()
+    }
+
+    #[test]
+    fn every_state_balances_its_forces_within_1e_6_of_the_weight() {
+        let (c, _) = op_context(17.0);
+        let d = WheelDesign::smooth(0.045, 0.06);
+        for k in 0..c.states.len() {
+            let st = &c.states[k];
+            let w = c.platform.weight_n();
+            let s = c.operating_state(&d, k, c.platform.mass_kg).unwrap();
+            let p = &s.point;
+            // The balance the weight on the slope asks for, from the state's angles alone.
+            let fx = w * st.slope_rad.sin();
+            let fy = w * st.slope_rad.cos() * st.side_slope_rad.sin();
+            let fz = w * st.slope_rad.cos() * st.side_slope_rad.cos();
+            let (sx, sy, sz) = (
+                fresh_sum(&c, &d, k, p, |f| f.fx_n),
+                fresh_sum(&c, &d, k, p, |f| f.fy_n),
+                fresh_sum(&c, &d, k, p, |f| f.fz_n),
+            );
+            assert!((sx - fx).abs() <= 1e-6 * w, "{}: ΣFx {sx} vs {fx}", st.name);
+            assert!((sy - fy).abs() <= 1e-6 * w, "{}: ΣFy {sy} vs {fy}", st.name);
+            assert!((sz - fz).abs() <= 1e-6 * w, "{}: ΣFz {sz} vs {fz}", st.name);
+            assert!((p.sum_fx_n - fx).abs() <= 1e-6 * w && (p.sum_fy_n - fy).abs() <= 1e-6 * w);
+        }
+    }
+
+    #[test]
+    fn the_side_slope_point_has_the_slip_angle_that_carries_the_lateral_weight() {
+        let (c, _) = op_context(17.0);
+        let d = WheelDesign::smooth(0.045, 0.06);
+        let k = 3;
+        assert!(c.states[k].side_slope_rad > 0.0);
+        let s = c.operating_state(&d, k, 20.0).unwrap();
+        let p = &s.point;
+        let w = 20.0 * 1.625;
+        let lateral = w * 2.2f64.to_radians().sin();
+        assert!(p.slip_angle_rad != 0.0, "a side slope needs a slip angle");
+        let fy = fresh_sum(&c, &d, k, p, |f| f.fy_n);
+        assert!((fy - lateral).abs() <= 1e-6 * w, "ΣFy {fy} vs m g sin φ {lateral}");
+        // Without the slip angle nothing carries it.
+        let at_zero: f64 = {
+            let m = c.state_model(&d, k).unwrap();
+            p.wheels
+                .iter()
+                .map(|wh| m.equilibrium(wh.load_n, p.slip, 0.0, None).unwrap().forces.fy_n)
+                .sum()
+        };
+        assert!(at_zero.abs() < 1e-9 * w, "{at_zero}");
+        // The flat state, same loads pattern, needs no slip angle.
+        assert_eq!(c.operating_state(&d, 0, 20.0).unwrap().point.slip_angle_rad, 0.0);
+    }
+
+    #[test]
+    fn climbing_7_needs_more_drive_power_than_flat_and_descending_2_2_less() {
+        let (c, _) = op_context(17.0);
+        let d = WheelDesign::smooth(0.045, 0.06);
+        let p = |k: usize| c.operating_state(&d, k, 20.0).unwrap();
+        let (flat, climb, descend, steep) = (p(0), p(1), p(2), p(4));
+        assert!(steep.point.drive_power_w > climb.point.drive_power_w);
+        assert!(climb.point.drive_power_w > flat.point.drive_power_w);
+        assert!(descend.point.drive_power_w < flat.point.drive_power_w);
+        assert!(steep.point.slip > climb.point.slip && climb.point.slip > flat.point.slip);
+        assert!(descend.point.slip < flat.point.slip);
+        // The slope's pull comes off the capability: 7° leaves less in reserve than flat.
+        assert!(steep.capability < flat.capability);
+    }
+
+    #[test]
+    fn a_climb_the_soil_cannot_hold_is_a_named_stall() {
+        let (mut c, _) = op_context(17.0);
+        c.states.push(DrivingState {
+            name: "climb-40".into(),
+            slope_rad: 40f64.to_radians(),
+            ..c.states[0].clone()
+        });
+        c.power_obtained_w.push(17.0);
+        let d = WheelDesign::smooth(0.045, 0.06);
+        let k = c.states.len() - 1;
+        let e = c.operating_state(&d, k, 20.0).unwrap_err();
+        match e.stall() {
+            Some(Stall::NoBalancingSlip {
+                required_n,
+                available_n,
+                ..
+            }) => {
+                assert!((required_n - 20.0 * 1.625 * 40f64.to_radians().sin()).abs() < 1e-9);
+                assert!(available_n < required_n);
+            }
+            other => panic!("expected a stall, got {other:?} ({e})"),
+        }
+        assert!(e.to_string().starts_with("stall: no slip"), "{e}");
+        // The design is infeasible, and the failure names the state.
+        let op = c.evaluate_operating(&d, 0.2);
+        assert!(op.states[k].is_err());
+        // A towed load beyond the traction on the flat stalls too.
+        c.states[k] = DrivingState {
+            name: "tow".into(),
+            towed_load_n: 100.0,
+            ..c.states[0].clone()
+        };
+        assert!(matches!(
+            c.operating_state(&d, k, 20.0).unwrap_err().stall(),
+            Some(Stall::NoBalancingSlip { .. })
+        ));
+    }
+
+    #[test]
+    fn raising_the_wheel_density_raises_every_load_by_the_added_weights_share() {
+        let (c, guess) = op_context(17.0);
+        let d = WheelDesign::smooth(0.08, 0.08);
+        let light = c.evaluate_operating(&d, guess);
+        let mut heavy_ctx = c.clone();
+        heavy_ctx.wheel_mass.density_kg_m3 *= 3.0;
+        let heavy = heavy_ctx.evaluate_operating(&d, guess);
+        // The mass closes over wheels and drives.
+        for (ctx, o) in [(&c, &light), (&heavy_ctx, &heavy)] {
+            let closed = ctx.fixed_mass_kg + 4.0 * (o.wheel_mass_kg + o.drive_mass_kg);
+            assert!((o.rover_mass_kg - closed).abs() < 1e-12);
+        }
+        let added = heavy.rover_mass_kg - light.rover_mass_kg;
+        // At least the wheels' own added mass (the drives grow with the torque too).
+        assert!(added >= 4.0 * (heavy.wheel_mass_kg - light.wheel_mass_kg) - 1e-12);
+        for (k, (a, b)) in light.states.iter().zip(&heavy.states).enumerate() {
+            let (a, b) = (a.as_ref().unwrap(), b.as_ref().unwrap());
+            for (wa, wb) in a.point.wheels.iter().zip(&b.point.wheels) {
+                // The static loads are linear in the mass: each wheel takes its share
+                // W_i/(m g) of the added weight.
+                let share = wa.load_n / (light.rover_mass_kg * 1.625);
+                let expected = wa.load_n + share * added * 1.625;
+                assert!(
+                    (wb.load_n - expected).abs() < 1e-9 * wb.load_n,
+                    "state {k}: {} vs {expected}",
+                    wb.load_n
+                );
+                assert!(wb.load_n > wa.load_n);
+            }
+        }
+    }
+
+    #[test]
+    fn the_initial_design_carries_the_platforms_total_mass() {
+        let (c, guess) = op_context(17.0);
+        let o = c.evaluate_operating(&WheelDesign::smooth(0.045, 0.06), guess);
+        assert!((o.rover_mass_kg - 20.0).abs() < 1e-12, "{}", o.rover_mass_kg);
+        assert_eq!(o.closure_iterations, 1);
+        // A bigger wheel makes a heavier rover.
+        let big = c.evaluate_operating(&WheelDesign::smooth(0.14, 0.125), guess);
+        assert!(big.rover_mass_kg > 22.0, "{}", big.rover_mass_kg);
+        assert!(
+            (big.drive_mass_kg
+                - c.drive.mass.mass_kg(
+                    big.states
+                        .iter()
+                        .map(|s| s.as_ref().unwrap().point.peak_torque_nm)
+                        .fold(0.0, f64::max)
+                ))
+            .abs()
+                < 2e-6
+        );
     }
 
     #[test]

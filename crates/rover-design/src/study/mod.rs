@@ -4,19 +4,23 @@
 
 pub mod compare;
 pub mod design;
+pub mod drive;
 pub mod evaluate;
+pub mod operating;
 pub mod optimize;
 pub mod platform;
 pub mod sensitivity;
 pub mod spec;
 
 pub use compare::{ScenarioRun, TestbedCurve, TestbedVerification, run_scenarios, verify_testbed};
-pub use design::{DesignEvaluator, DesignFailure, DesignMetrics, StateMetrics, power_curve};
-pub use evaluate::{EvalContext, Infeasible, StateEval, WheelState, power_obtained};
+pub use design::{DesignEvaluator, DesignFailure, DesignMetrics, StateMetrics, drive_fraction, power_curve};
+pub use drive::{DriveMassLaw, DriveModel, DriveTrain, Gearmotor};
+pub use evaluate::{EvalContext, Infeasible, OpDesign, OpState, StateEval, WheelState, power_obtained};
+pub use operating::{Demand, OperatingPoint, Stall, StateError};
 pub use optimize::{DesignPoint, Optimization, WheelProblem, choose, summarize};
 pub use platform::{DrivingState, Platform, SEED_HEADING_DEG, SEED_SLIP, SEED_SPEED_M_S, SEED_STATES_DEG, WheelDesign};
 pub use sensitivity::{SensParam, SensRange, Sensitivity, SensitivitySettings, analyse};
 pub use spec::{
-    ChoiceRule, ComparedRover, Constraint, Fidelity, Objective, ScenarioSpec, SolarSpec, StudySpec, SunModel,
-    TestbedSpec, WheelMass,
+    ChoiceRule, ComparedRover, Constraint, Fidelity, Formulation, Objective, ScenarioSpec, SolarSpec, StudySpec,
+    SunModel, TestbedSpec, WheelMass,
 };

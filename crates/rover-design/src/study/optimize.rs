@@ -109,8 +109,8 @@ pub fn summarize(spec: &StudySpec, problem: &WheelProblem<'_>, state: Nsga2State
             .map_err(|f: DesignFailure| DesignError::Inconsistent {
                 field: "front".into(),
                 reason: format!(
-                    "front member r = {}, b = {} failed on re-evaluation: {}",
-                    d.radius_m, d.width_m, f.error
+                    "front member r = {}, b = {} failed on re-evaluation in {}: {}",
+                    d.radius_m, d.width_m, f.state, f.error
                 ),
             })?;
         front.push(DesignPoint {
@@ -152,7 +152,8 @@ pub fn choose(spec: &StudySpec, front: &[DesignPoint]) -> Option<DesignPoint> {
                 .objectives
                 .iter()
                 .position(|o| *o == Objective::TractiveCoefficient)
-                .expect("validated: max-traction needs the objective");
+                .or_else(|| spec.objectives.iter().position(|o| *o == Objective::Capability))
+                .expect("validated: max-traction needs a traction objective");
             let mut by_tc: Vec<&DesignPoint> = front.iter().collect();
             by_tc.sort_by(|a, b| b.objectives[k].total_cmp(&a.objectives[k]));
             // Drop the extremes only while something is left.
@@ -163,6 +164,37 @@ pub fn choose(spec: &StudySpec, front: &[DesignPoint]) -> Option<DesignPoint> {
                 .find(|p| min_power_margin_w.is_none_or(|t| p.metrics.power_margin_w() >= t))
                 .or(inner.first())
                 .map(|p| (*p).clone())
+        }
+        ChoiceRule::ClosestToIdeal => {
+            let m = spec.objectives.len();
+            // Each objective oriented so that larger is better, normalised over the front.
+            let val = |p: &DesignPoint, j: usize| {
+                if spec.objectives[j].maximised() {
+                    p.objectives[j]
+                } else {
+                    -p.objectives[j]
+                }
+            };
+            let span: Vec<(f64, f64)> = (0..m)
+                .map(|j| {
+                    let lo = front.iter().map(|p| val(p, j)).fold(f64::INFINITY, f64::min);
+                    let hi = front.iter().map(|p| val(p, j)).fold(f64::NEG_INFINITY, f64::max);
+                    (lo, hi - lo)
+                })
+                .collect();
+            let dist = |p: &DesignPoint| {
+                (0..m)
+                    .map(|j| {
+                        let (lo, w) = span[j];
+                        if w > 0.0 {
+                            (1.0 - (val(p, j) - lo) / w).powi(2)
+                        } else {
+                            0.0
+                        }
+                    })
+                    .sum::<f64>()
+            };
+            front.iter().min_by(|p, q| dist(p).total_cmp(&dist(q))).cloned()
         }
         ChoiceRule::Knee => {
             if front.len() < 3 || spec.objectives.len() < 2 {
@@ -195,7 +227,7 @@ pub fn choose(spec: &StudySpec, front: &[DesignPoint]) -> Option<DesignPoint> {
 }
 
 fn infeasibility(spec: &StudySpec, state: &Nsga2State) -> String {
-    let mut names = vec!["wheels carry the rover in every state".to_string()];
+    let mut names = vec!["every state has an operating point (no buried wheel, no stall)".to_string()];
     for c in &spec.constraints {
         match c {
             Constraint::AspectRatio { min, max } => {

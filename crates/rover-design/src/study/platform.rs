@@ -9,7 +9,9 @@ use rover_physics::wheel::{Grousers, WheelGeometry};
 /// which defines it, is not in the text, so its numbers are assumptions, recorded here.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Platform {
-    /// Total mass \[kg\].
+    /// Total mass \[kg\]. Under the `operating-point` formulation, the total with the
+    /// initial wheels and their drives: the platform's fixed mass is this less
+    /// those, and every other design's rover mass is the fixed mass plus its own.
     pub mass_kg: f64,
     /// Gravity \[m s⁻²\].
     pub gravity_m_s2: f64,
@@ -23,7 +25,7 @@ pub struct Platform {
     pub cg_height_m: f64,
     /// Forward offset of the centre of mass from mid-wheelbase \[m\].
     pub cg_forward_m: f64,
-    /// Motor and drive-train efficiency η \[-\].
+    /// Motor and drive-train efficiency η \[-\] of the `seed` formulation.
     pub motor_efficiency: f64,
     /// Avionics power, always on \[W\].
     pub avionics_w: f64,
@@ -34,7 +36,10 @@ pub struct Platform {
 impl Platform {
     /// The reference rover (MODEL.md §5): 20 kg (the testbed's 48 N per wheel is Earth
     /// weight for about 19.6 kg), lunar gravity 1.625 m s⁻², four driven wheels on a rigid
-    /// chassis with a passive differential rocker, motor efficiency 0.75, avionics 20 W.
+    /// chassis with a passive differential rocker, motor efficiency 0.75 (the `seed`
+    /// formulation's drive), avionics 14 W: back-solved from the seed's +1.919 W margin of
+    /// its initial wheel, as mean Pobt over the five states 17.05 W − that wheel's motor
+    /// power 1.07 W − 1.919 W (with 20 W every margin would be negative).
     /// Assumed here (not in the seed's text): wheelbase 0.40 m and track 0.36 m (a
     /// 20 kg micro-rover, the size class of the seed's survey, Fig. 11), centre of mass
     /// 0.20 m above the ground, centred.
@@ -48,7 +53,7 @@ impl Platform {
             cg_height_m: 0.20,
             cg_forward_m: 0.0,
             motor_efficiency: 0.75,
-            avionics_w: 20.0,
+            avionics_w: 14.0,
             regenerative_braking: false,
         }
     }
@@ -80,6 +85,14 @@ impl Platform {
     /// Weight m g \[N\].
     pub fn weight_n(&self) -> f64 {
         self.mass_kg * self.gravity_m_s2
+    }
+
+    /// The platform with another total mass.
+    pub fn with_mass(&self, mass_kg: f64) -> Platform {
+        Platform {
+            mass_kg,
+            ..self.clone()
+        }
     }
 
     /// Static normal loads of the four wheels \[N\], in the order front-left, front-right,
@@ -137,8 +150,11 @@ pub struct DrivingState {
     pub heading_rad: f64,
     /// Body speed \[m/s\].
     pub speed_m_s: f64,
-    /// Commanded wheel slip λ \[-\].
+    /// Commanded wheel slip λ \[-\] of the `seed` formulation.
     pub slip: f64,
+    /// A load towed behind the rover, along the slope \[N\] (0: none); the
+    /// `operating-point` formulation's traction balance adds it to m g sin θ.
+    pub towed_load_n: f64,
 }
 
 /// The five driving states of MODEL.md §5 as (name, longitudinal slope \[deg\], side slope
@@ -173,6 +189,7 @@ impl DrivingState {
                 heading_rad: SEED_HEADING_DEG.to_radians(),
                 speed_m_s: SEED_SPEED_M_S,
                 slip: SEED_SLIP,
+                towed_load_n: 0.0,
             })
             .collect()
     }
@@ -189,6 +206,11 @@ impl DrivingState {
         )?;
         positive(&format!("{}.speed_m_s", self.name), self.speed_m_s)?;
         check(&format!("{}.slip", self.name), self.slip, Range::Closed(-1.0, 1.0))?;
+        check(
+            &format!("{}.towed_load_n", self.name),
+            self.towed_load_n,
+            Range::ClosedOpen(0.0, 1e6),
+        )?;
         Ok(())
     }
 }

@@ -42,6 +42,51 @@ impl Fidelity {
     }
 }
 
+/// How the study poses its objectives (docs/study.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Formulation {
+    /// The seed's: every state at the fixed slip λ = 0.2, the speed held by a drawbar load,
+    /// the platform's fixed total mass and a constant motor efficiency. Kept to reproduce
+    /// the seed's case.
+    Seed,
+    /// Each state at the slip (and on a side slope the slip angle) that balances the
+    /// rover's own weight, the drive power from the gearmotor there, the rover's mass closed
+    /// over its wheels and drives.
+    OperatingPoint,
+}
+
+impl Formulation {
+    /// Every formulation, in file-name order.
+    pub const ALL: [Formulation; 2] = [Formulation::Seed, Formulation::OperatingPoint];
+
+    /// Name in files: `seed`, `operating-point`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Formulation::Seed => "seed",
+            Formulation::OperatingPoint => "operating-point",
+        }
+    }
+
+    /// Parse a file name.
+    pub fn parse(field: &str, s: &str) -> Result<Formulation> {
+        Formulation::ALL
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| DesignError::Inconsistent {
+                field: field.into(),
+                reason: format!("unknown formulation {s:?}; valid: seed, operating-point"),
+            })
+    }
+
+    /// The objectives a study file that names none gets.
+    pub fn default_objectives(self) -> Vec<Objective> {
+        match self {
+            Formulation::Seed => vec![Objective::TractiveCoefficient, Objective::PowerMargin],
+            Formulation::OperatingPoint => vec![Objective::Capability, Objective::PowerMargin, Objective::MobilityMass],
+        }
+    }
+}
+
 /// The subsolar model of the study.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum SunModel {
@@ -92,16 +137,23 @@ pub enum Objective {
     WheelMass,
     /// f = −distance reachable over the mission daylight \[m\], mean over the states.
     MissionDistance,
+    /// f = −mean over the states of the drawbar-pull coefficient at λ = 0.2 net of the
+    /// slope, (ΣFx(0.2) − m g sin θ)/ΣFz: the traction in reserve.
+    Capability,
+    /// f = mass of the mobility system, wheels and drives \[kg\].
+    MobilityMass,
 }
 
 impl Objective {
     /// Every objective, in file-name order.
-    pub const ALL: [Objective; 5] = [
+    pub const ALL: [Objective; 7] = [
         Objective::TractiveCoefficient,
         Objective::PowerMargin,
         Objective::MaxSinkage,
         Objective::WheelMass,
         Objective::MissionDistance,
+        Objective::Capability,
+        Objective::MobilityMass,
     ];
 
     /// Name in files and tables.
@@ -112,6 +164,8 @@ impl Objective {
             Objective::MaxSinkage => "max_sinkage_m",
             Objective::WheelMass => "wheel_mass_kg",
             Objective::MissionDistance => "mission_distance_m",
+            Objective::Capability => "capability",
+            Objective::MobilityMass => "mobility_mass_kg",
         }
     }
 
@@ -133,7 +187,10 @@ impl Objective {
     pub fn maximised(self) -> bool {
         matches!(
             self,
-            Objective::TractiveCoefficient | Objective::PowerMargin | Objective::MissionDistance
+            Objective::TractiveCoefficient
+                | Objective::PowerMargin
+                | Objective::MissionDistance
+                | Objective::Capability
         )
     }
 }
@@ -163,6 +220,16 @@ pub enum Constraint {
         /// Largest mass allowed \[kg\].
         max_kg: f64,
     },
+    /// No wheel needs more torque than `max_nm` in any state (the drive's rating) \[N m\].
+    MaxWheelTorque {
+        /// Largest torque allowed \[N m\].
+        max_nm: f64,
+    },
+    /// The wheel's outer diameter 2 (r + h) fits the stowage envelope \[m\].
+    StowageDiameter {
+        /// Largest outer diameter \[m\].
+        max_m: f64,
+    },
 }
 
 impl Constraint {
@@ -173,6 +240,8 @@ impl Constraint {
             Constraint::MinPowerMargin { .. } => "min_power_margin_w",
             Constraint::MaxSinkage { .. } => "max_sinkage_m",
             Constraint::MaxWheelMass { .. } => "max_wheel_mass_kg",
+            Constraint::MaxWheelTorque { .. } => "max_wheel_torque_nm",
+            Constraint::StowageDiameter { .. } => "stowage_diameter_m",
         }
     }
 
@@ -191,6 +260,8 @@ impl Constraint {
             Constraint::MinPowerMargin { min_w } => format!("power margin ≥ {min_w} W in every state"),
             Constraint::MaxSinkage { max_m } => format!("sinkage ≤ {} mm in every state", max_m * 1e3),
             Constraint::MaxWheelMass { max_kg } => format!("wheel mass ≤ {max_kg} kg"),
+            Constraint::MaxWheelTorque { max_nm } => format!("wheel torque ≤ {max_nm} N m in every state"),
+            Constraint::StowageDiameter { max_m } => format!("outer diameter 2(r + h) ≤ {max_m} m"),
         }
     }
 
@@ -208,6 +279,12 @@ impl Constraint {
             }
             Constraint::MaxWheelMass { max_kg } => {
                 check("constraints.max_wheel_mass_kg", max_kg, Range::Open(0.0, 1e4))?;
+            }
+            Constraint::MaxWheelTorque { max_nm } => {
+                check("constraints.max_wheel_torque_nm", max_nm, Range::Open(0.0, 1e5))?;
+            }
+            Constraint::StowageDiameter { max_m } => {
+                check("constraints.stowage_diameter_m", max_m, Range::Open(0.0, 20.0))?;
             }
         }
         Ok(())
@@ -230,6 +307,32 @@ pub enum ChoiceRule {
     /// The knee: the front point farthest from the line through the two extremes, in
     /// objectives normalised to [0, 1] over the front.
     Knee,
+    /// The front point nearest the ideal point (the best value of every objective over
+    /// the front), in objectives normalised to [0, 1] over the front: the balanced
+    /// compromise among two or three objectives.
+    ClosestToIdeal,
+}
+
+impl ChoiceRule {
+    /// A one-line statement for reports.
+    pub fn describe(&self) -> String {
+        match self {
+            ChoiceRule::MaxTraction {
+                exclude_extremes,
+                min_power_margin_w,
+            } => format!(
+                "max-traction: the largest traction coefficient on the front, {exclude_extremes} extreme point(s) left out at each end{}",
+                min_power_margin_w.map_or(String::new(), |t| format!(", mean power margin ≥ {t} W"))
+            ),
+            ChoiceRule::Knee => {
+                "knee: the front point farthest from the line through the extremes of the first two objectives (normalised)"
+                    .into()
+            }
+            ChoiceRule::ClosestToIdeal => {
+                "closest-to-ideal: the front point nearest the ideal point of all objectives, each normalised to [0, 1] over the front".into()
+            }
+        }
+    }
 }
 
 /// Mass model of a wheel: a thin rim shell and two side discs of one material.
@@ -308,6 +411,10 @@ pub struct TestbedSpec {
 pub struct StudySpec {
     /// Name of the study (report title).
     pub name: String,
+    /// How the objectives are posed.
+    pub formulation: Formulation,
+    /// The drive train (its power model serves the `operating-point` formulation).
+    pub drive: super::drive::DriveTrain,
     /// The platform.
     pub platform: Platform,
     /// Name of the soil (preset name or file).
@@ -388,6 +495,7 @@ impl StudySpec {
         for c in &self.constraints {
             c.validate()?;
         }
+        self.drive.validate()?;
         check(
             "wheel_mass.density_kg_m3",
             self.wheel_mass.density_kg_m3,
@@ -413,10 +521,11 @@ impl StudySpec {
         self.nsga2.validate()?;
         if let ChoiceRule::MaxTraction { .. } = self.choice
             && !self.objectives.contains(&Objective::TractiveCoefficient)
+            && !self.objectives.contains(&Objective::Capability)
         {
             return Err(DesignError::Inconsistent {
                 field: "choice.rule".into(),
-                reason: "max-traction needs the tractive_coefficient objective".into(),
+                reason: "max-traction needs the tractive_coefficient or the capability objective".into(),
             });
         }
         if self.scenarios.enabled {

@@ -8,9 +8,9 @@ use crate::error::{IoError, Result, read_text};
 use rover_design::calibrate::TestPoint;
 use rover_design::moo::Nsga2Params;
 use rover_design::study::{
-    ChoiceRule, ComparedRover, Constraint, DrivingState, Fidelity, Objective, Platform, SEED_HEADING_DEG, SEED_SLIP,
-    SEED_SPEED_M_S, SEED_STATES_DEG, ScenarioSpec, SensParam, SensRange, SensitivitySettings, SolarSpec, StudySpec,
-    SunModel, TestbedSpec, WheelDesign, WheelMass,
+    ChoiceRule, ComparedRover, Constraint, DriveMassLaw, DriveModel, DriveTrain, DrivingState, Fidelity, Formulation,
+    Gearmotor, Objective, Platform, SEED_HEADING_DEG, SEED_SLIP, SEED_SPEED_M_S, SEED_STATES_DEG, ScenarioSpec,
+    SensParam, SensRange, SensitivitySettings, SolarSpec, StudySpec, SunModel, TestbedSpec, WheelDesign, WheelMass,
 };
 use rover_physics::error::Range;
 use rover_physics::solar::{MeanMotion, Moon, Mount, Panel, Site, parse_utc};
@@ -54,7 +54,7 @@ file_struct!(
         /// Motor efficiency \[-\].
         motor_efficiency: f64 = 0.75,
         /// Avionics power \[W\].
-        avionics_w: f64 = 20.0,
+        avionics_w: f64 = 14.0,
         /// Whether braking returns power.
         regenerative_braking: bool = false,
     }
@@ -107,8 +107,58 @@ file_struct!(
         heading_deg: f64 = SEED_HEADING_DEG,
         /// Speed \[m/s\].
         speed_m_s: f64 = SEED_SPEED_M_S,
-        /// Slip \[-\].
+        /// Slip \[-\] (the `seed` formulation's).
         slip: f64 = SEED_SLIP,
+        /// Towed load along the slope \[N\].
+        towed_load_n: f64 = 0.0,
+    }
+);
+
+file_struct!(
+    /// `[study]`.
+    StudyTable {
+        /// `seed` or `operating-point`.
+        formulation: String = "operating-point".into(),
+    }
+);
+
+file_struct!(
+    /// `[drive]`: the wheel drive of the `operating-point` formulation.
+    DriveFile {
+        /// `gearmotor` or `fixed` (the platform's motor_efficiency).
+        model: String = "gearmotor".into(),
+        /// Terminal resistance \[Ω\].
+        resistance_ohm: f64 = 3.4,
+        /// Torque constant \[N m/A\].
+        torque_constant_nm_a: f64 = 0.0255,
+        /// No-load current \[A\].
+        no_load_current_a: f64 = 0.040,
+        /// Gear ratio \[-\].
+        gear_ratio: f64 = 231.0,
+        /// Gearhead efficiency \[-\].
+        gear_efficiency: f64 = 0.73,
+        /// Continuous output torque rating \[N m\].
+        rated_torque_nm: f64 = 2.0,
+        /// Intermittent output torque limit \[N m\].
+        max_torque_nm: f64 = 3.0,
+    }
+);
+
+file_struct!(
+    /// `[drive_mass]`: the mass of one drive from its peak torque.
+    DriveMassFile {
+        /// `linear` (base_kg, kg_per_nm) or `power` (coefficient_kg, exponent).
+        law: String = "linear".into(),
+        /// Linear law: mass at zero rating \[kg\].
+        base_kg: Option<f64> = Some(0.15),
+        /// Linear law: mass per N m of rating \[kg/(N m)\].
+        kg_per_nm: Option<f64> = Some(0.035),
+        /// Power law: mass of a 1 N m drive \[kg\].
+        coefficient_kg: Option<f64> = None,
+        /// Power law: exponent \[-\].
+        exponent: Option<f64> = None,
+        /// Rating over peak torque \[-\].
+        sizing_factor: f64 = 2.0,
     }
 );
 
@@ -135,8 +185,8 @@ file_struct!(
 file_struct!(
     /// `[objectives]`.
     ObjectivesFile {
-        /// Objective names.
-        list: Vec<String> = vec!["tractive_coefficient".into(), "power_margin_w".into()],
+        /// Objective names (none: the formulation's).
+        list: Option<Vec<String>> = None,
     }
 );
 
@@ -151,6 +201,10 @@ file_struct!(
         max_sinkage_m: Option<f64> = None,
         /// Largest wheel mass \[kg\].
         max_wheel_mass_kg: Option<f64> = None,
+        /// Largest wheel torque \[N m\].
+        max_wheel_torque_nm: Option<f64> = None,
+        /// Largest outer wheel diameter \[m\].
+        stowage_diameter_m: Option<f64> = None,
     }
 );
 
@@ -167,8 +221,8 @@ file_struct!(
 file_struct!(
     /// `[choice]`.
     ChoiceFile {
-        /// `max-traction` or `knee`.
-        rule: String = "max-traction".into(),
+        /// `max-traction`, `knee` or `closest-to-ideal` (none: the formulation's).
+        rule: Option<String> = None,
         /// Front points left out at each end.
         exclude_extremes: usize = 1,
         /// Power-margin threshold \[W\].
@@ -320,6 +374,8 @@ file_struct!(
         out_dir: PathBuf = PathBuf::from("results"),
         /// Seed.
         seed: u64 = 1,
+        /// Formulation.
+        study: StudyTable = StudyTable::default(),
         /// Platform.
         platform: PlatformFile = PlatformFile::default(),
         /// Soil.
@@ -338,6 +394,10 @@ file_struct!(
         constraints: ConstraintsFile = ConstraintsFile::default(),
         /// Wheel mass model.
         wheel_mass: WheelMassFile = WheelMassFile::default(),
+        /// Drive.
+        drive: DriveFile = DriveFile::default(),
+        /// Drive mass law.
+        drive_mass: DriveMassFile = DriveMassFile::default(),
         /// Choice rule.
         choice: ChoiceFile = ChoiceFile::default(),
         /// Optimization.
@@ -461,6 +521,8 @@ impl StudyFile {
     pub fn resolve(&self, text: &str, path: &Path) -> Result<StudySpec> {
         let c = Ctx { text, path };
         let base = path.parent().unwrap_or(Path::new("."));
+        let formulation = Formulation::parse("study.formulation", &self.study.formulation)
+            .map_err(|e| c.err("study", None, "formulation", e.to_string()))?;
         let p = &self.platform;
         let t = "platform";
         let platform = Platform {
@@ -582,6 +644,7 @@ impl StudyFile {
                     .to_radians(),
                 speed_m_s: c.num(t, ix, "speed_m_s", st.speed_m_s, Range::OpenClosed(0.0, 2.0))?,
                 slip: c.num(t, ix, "slip", st.slip, Range::Closed(0.0, 0.9))?,
+                towed_load_n: c.num(t, ix, "towed_load_n", st.towed_load_n, Range::ClosedOpen(0.0, 1e6))?,
             });
         }
 
@@ -607,14 +670,147 @@ impl StudyFile {
         };
         c.physics(t, "initial_radius_m", initial.geometry())?;
 
-        let objectives = self
-            .objectives
-            .list
-            .iter()
-            .map(|o| {
-                Objective::parse("objectives.list", o).map_err(|e| c.err("objectives", None, "list", e.to_string()))
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let objectives = match &self.objectives.list {
+            None => formulation.default_objectives(),
+            Some(list) => list
+                .iter()
+                .map(|o| {
+                    Objective::parse("objectives.list", o).map_err(|e| c.err("objectives", None, "list", e.to_string()))
+                })
+                .collect::<Result<Vec<_>>>()?,
+        };
+        if !(1..=3).contains(&objectives.len()) {
+            return Err(c.err(
+                "objectives",
+                None,
+                "list",
+                format!(
+                    "{} objectives: give one to three of {}",
+                    objectives.len(),
+                    Objective::ALL.map(|o| o.name()).join(", ")
+                ),
+            ));
+        }
+
+        let dr = &self.drive;
+        let t = "drive";
+        let drive_model = match dr.model.as_str() {
+            "gearmotor" => DriveModel::Gearmotor(Gearmotor {
+                resistance_ohm: c.num(
+                    t,
+                    None,
+                    "resistance_ohm",
+                    dr.resistance_ohm,
+                    Range::ClosedOpen(0.0, 1e4),
+                )?,
+                torque_constant_nm_a: c.num(
+                    t,
+                    None,
+                    "torque_constant_nm_a",
+                    dr.torque_constant_nm_a,
+                    Range::Open(0.0, 100.0),
+                )?,
+                no_load_current_a: c.num(
+                    t,
+                    None,
+                    "no_load_current_a",
+                    dr.no_load_current_a,
+                    Range::ClosedOpen(0.0, 100.0),
+                )?,
+                gear_ratio: c.num(t, None, "gear_ratio", dr.gear_ratio, Range::Closed(1.0, 1e5))?,
+                gear_efficiency: c.num(
+                    t,
+                    None,
+                    "gear_efficiency",
+                    dr.gear_efficiency,
+                    Range::OpenClosed(0.0, 1.0),
+                )?,
+                rated_torque_nm: c.num(t, None, "rated_torque_nm", dr.rated_torque_nm, Range::Open(0.0, 1e5))?,
+                max_torque_nm: c.num(
+                    t,
+                    None,
+                    "max_torque_nm",
+                    dr.max_torque_nm,
+                    Range::Closed(dr.rated_torque_nm, 1e5),
+                )?,
+            }),
+            "fixed" => DriveModel::Fixed {
+                efficiency: platform.motor_efficiency,
+            },
+            other => {
+                return Err(c.err(
+                    t,
+                    None,
+                    "model",
+                    format!("unknown drive model {other:?}; valid: gearmotor, fixed"),
+                ));
+            }
+        };
+        let dm = &self.drive_mass;
+        let t = "drive_mass";
+        let sizing_factor = c.num(t, None, "sizing_factor", dm.sizing_factor, Range::Closed(1.0, 100.0))?;
+        let need = |v: Option<f64>, key: &str, law: &str, keys: &str, range: Range| -> Result<f64> {
+            match v {
+                Some(x) => c.num(t, None, key, x, range),
+                None => Err(c.err(
+                    t,
+                    None,
+                    "law",
+                    format!("law {law:?} needs its parameters {keys}; {key} is missing"),
+                )),
+            }
+        };
+        let drive_mass = match dm.law.as_str() {
+            "linear" => DriveMassLaw::Linear {
+                base_kg: need(
+                    dm.base_kg,
+                    "base_kg",
+                    "linear",
+                    "base_kg, kg_per_nm",
+                    Range::ClosedOpen(0.0, 1e4),
+                )?,
+                kg_per_nm: need(
+                    dm.kg_per_nm,
+                    "kg_per_nm",
+                    "linear",
+                    "base_kg, kg_per_nm",
+                    Range::ClosedOpen(0.0, 1e4),
+                )?,
+                sizing_factor,
+            },
+            "power" => DriveMassLaw::Power {
+                coefficient_kg: need(
+                    dm.coefficient_kg,
+                    "coefficient_kg",
+                    "power",
+                    "coefficient_kg, exponent",
+                    Range::Open(0.0, 1e4),
+                )?,
+                exponent: need(
+                    dm.exponent,
+                    "exponent",
+                    "power",
+                    "coefficient_kg, exponent",
+                    Range::Closed(0.0, 3.0),
+                )?,
+                sizing_factor,
+            },
+            other => {
+                return Err(c.err(
+                    t,
+                    None,
+                    "law",
+                    format!("unknown mass law {other:?}; valid: linear (base_kg, kg_per_nm), power (coefficient_kg, exponent)"),
+                ));
+            }
+        };
+        let drive = DriveTrain {
+            model: drive_model,
+            mass: drive_mass,
+        };
+        drive
+            .validate()
+            .map_err(|e| c.err("drive_mass", None, "law", e.to_string()))?;
 
         let k = &self.constraints;
         let t = "constraints";
@@ -634,7 +830,11 @@ impl StudyFile {
                 ));
             }
         }
-        if let Some(v) = k.min_power_margin_w {
+        if let Some(v) = k.min_power_margin_w.or(if formulation == Formulation::OperatingPoint {
+            Some(0.0)
+        } else {
+            None
+        }) {
             constraints.push(Constraint::MinPowerMargin {
                 min_w: c.num(t, None, "min_power_margin_w", v, Range::Open(-1e6, 1e6))?,
             });
@@ -647,6 +847,24 @@ impl StudyFile {
         if let Some(v) = k.max_wheel_mass_kg {
             constraints.push(Constraint::MaxWheelMass {
                 max_kg: c.num(t, None, "max_wheel_mass_kg", v, Range::Open(0.0, 1e4))?,
+            });
+        }
+        // The operating-point formulation's defaults: every state's margin non-negative, the
+        // wheel torque within the drive's continuous rating, the wheel within a 0.30 m
+        // stowage diameter (the seed's 0.15 m radius bound, lugs included).
+        let op = formulation == Formulation::OperatingPoint;
+        let rated = match drive.model {
+            DriveModel::Gearmotor(g) => Some(g.rated_torque_nm),
+            DriveModel::Fixed { .. } => None,
+        };
+        if let Some(v) = k.max_wheel_torque_nm.or(if op { rated } else { None }) {
+            constraints.push(Constraint::MaxWheelTorque {
+                max_nm: c.num(t, None, "max_wheel_torque_nm", v, Range::Open(0.0, 1e5))?,
+            });
+        }
+        if let Some(v) = k.stowage_diameter_m.or(if op { Some(0.30) } else { None }) {
+            constraints.push(Constraint::StowageDiameter {
+                max_m: c.num(t, None, "stowage_diameter_m", v, Range::Open(0.0, 20.0))?,
             });
         }
         let wheel_mass = WheelMass {
@@ -666,7 +884,14 @@ impl StudyFile {
             )?,
         };
         let ch = &self.choice;
-        let choice = match ch.rule.as_str() {
+        let rule = ch.rule.clone().unwrap_or_else(|| {
+            match formulation {
+                Formulation::Seed => "max-traction",
+                Formulation::OperatingPoint => "closest-to-ideal",
+            }
+            .into()
+        });
+        let choice = match rule.as_str() {
             "max-traction" => ChoiceRule::MaxTraction {
                 exclude_extremes: ch.exclude_extremes,
                 min_power_margin_w: ch
@@ -675,12 +900,13 @@ impl StudyFile {
                     .transpose()?,
             },
             "knee" => ChoiceRule::Knee,
+            "closest-to-ideal" => ChoiceRule::ClosestToIdeal,
             other => {
                 return Err(c.err(
                     "choice",
                     None,
                     "rule",
-                    format!("unknown rule {other:?}; valid: max-traction, knee"),
+                    format!("unknown rule {other:?}; valid: max-traction, knee, closest-to-ideal"),
                 ));
             }
         };
@@ -870,6 +1096,8 @@ impl StudyFile {
 
         let spec = StudySpec {
             name: self.name.clone(),
+            formulation,
+            drive,
             platform,
             soil_name,
             soil,
@@ -908,6 +1136,15 @@ pub fn load_study(path: &Path) -> Result<LoadedStudy> {
     study_from_text(&text, path)
 }
 
+/// Read a study file, or the embedded default when `path` is `None`, with the formulation
+/// replaced when given ([`study_from_text_as`]).
+pub fn load_study_as(path: Option<&Path>, formulation: Option<&str>) -> Result<LoadedStudy> {
+    match path {
+        Some(p) => study_from_text_as(&read_text(p)?, p, formulation),
+        None => study_from_text_as(DEFAULT_STUDY, Path::new("<embedded default study>"), formulation),
+    }
+}
+
 /// The embedded default study.
 pub fn default_study() -> Result<LoadedStudy> {
     study_from_text(DEFAULT_STUDY, Path::new("<embedded default study>"))
@@ -915,7 +1152,17 @@ pub fn default_study() -> Result<LoadedStudy> {
 
 /// Parse and validate study text; `path` names it in errors and resolves relative paths.
 pub fn study_from_text(text: &str, path: &Path) -> Result<LoadedStudy> {
-    let file = StudyFile::parse(text, path)?;
+    study_from_text_as(text, path, None)
+}
+
+/// [`study_from_text`] with the formulation replaced by `formulation` (`seed`,
+/// `operating-point`) when given, as `rover-mdo study --formulation` does; the defaults that
+/// depend on it (objectives, constraints, choice rule) follow it.
+pub fn study_from_text_as(text: &str, path: &Path, formulation: Option<&str>) -> Result<LoadedStudy> {
+    let mut file = StudyFile::parse(text, path)?;
+    if let Some(f) = formulation {
+        file.study.formulation = f.to_string();
+    }
     let spec = file.resolve(text, path)?;
     Ok(LoadedStudy {
         out_dir: file.out_dir.clone(),

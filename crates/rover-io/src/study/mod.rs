@@ -4,5 +4,8 @@
 pub mod file;
 pub mod report;
 
-pub use file::{DEFAULT_STUDY, LoadedStudy, StudyFile, default_study, load_study, study_from_text};
+pub use file::{
+    DEFAULT_STUDY, LoadedStudy, StudyFile, default_study, load_study, load_study_as, study_from_text,
+    study_from_text_as,
+};
 pub use report::{StudyOutputs, write_outputs};

@@ -7,7 +7,8 @@ use crate::plot::{BarChart, Figure, LineChart, Marker, Series, Style};
 use crate::table::{Cell, Table};
 use rover_design::calibrate::CalibrationReport;
 use rover_design::study::{
-    DesignFailure, DesignMetrics, Objective, Optimization, ScenarioRun, Sensitivity, StudySpec, TestbedVerification,
+    Constraint, DesignFailure, DesignMetrics, DesignPoint, Formulation, Objective, Optimization, ScenarioRun,
+    Sensitivity, StudySpec, TestbedVerification, WheelDesign,
 };
 use rover_design::testbed::SEED_TESTBED;
 use serde_json::{Value, json};
@@ -45,6 +46,230 @@ pub struct StudyOutputs {
     pub timings_s: Vec<(String, f64)>,
     /// Worker threads.
     pub threads: usize,
+    /// The study under its other formulation (`None`: not run).
+    pub other: Option<FormulationRun>,
+    /// The seed's reported wheels under both formulations.
+    pub seed_wheels: Vec<SeedWheel>,
+}
+
+/// The study under its other formulation, for the side-by-side comparison (quasi-static).
+#[derive(Debug, Clone)]
+pub struct FormulationRun {
+    /// The spec under that formulation (its objectives, constraints and rule follow it).
+    pub spec: StudySpec,
+    /// The initial design.
+    pub initial: std::result::Result<DesignMetrics, DesignFailure>,
+    /// The optimization.
+    pub optimization: Optimization,
+}
+
+/// One of the seed's reported wheels re-evaluated under both formulations.
+#[derive(Debug, Clone)]
+pub struct SeedWheel {
+    /// `seed initial` or `seed chosen`.
+    pub name: String,
+    /// The wheel.
+    pub design: WheelDesign,
+    /// Its metrics under each formulation (quasi-static).
+    pub by_formulation: Vec<(Formulation, std::result::Result<DesignMetrics, DesignFailure>)>,
+}
+
+/// Least-squares line y = a + s x through points: (slope s, intercept a, R²).
+pub fn linear_fit(points: &[(f64, f64)]) -> Option<(f64, f64, f64)> {
+    let n = points.len() as f64;
+    if points.len() < 3 {
+        return None;
+    }
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let syy: f64 = points.iter().map(|p| (p.1 - my).powi(2)).sum();
+    if sxx <= 0.0 || syy <= 0.0 {
+        return None;
+    }
+    let slope = sxy / sxx;
+    Some((slope, my - slope * mx, sxy * sxy / (sxx * syy)))
+}
+
+/// The seed formulation's f2 (mean power margin) against f1 (mean tractive coefficient) over
+/// a front, when the study has both objectives.
+pub fn f2_against_f1(spec: &StudySpec, opt: &Optimization) -> Option<(f64, f64, f64)> {
+    let ti = spec
+        .objectives
+        .iter()
+        .position(|x| *x == Objective::TractiveCoefficient)?;
+    let pi = spec.objectives.iter().position(|x| *x == Objective::PowerMargin)?;
+    let pts: Vec<(f64, f64)> = opt.front.iter().map(|p| (p.objectives[ti], p.objectives[pi])).collect();
+    linear_fit(&pts)
+}
+
+/// Each objective's smallest and largest value over the front (natural sign).
+pub fn front_extent(spec: &StudySpec, opt: &Optimization) -> Vec<(&'static str, f64, f64)> {
+    spec.objectives
+        .iter()
+        .enumerate()
+        .map(|(j, o)| {
+            let v = opt.front.iter().map(|p| p.objectives[j]);
+            (
+                o.name(),
+                v.clone().fold(f64::INFINITY, f64::min),
+                v.fold(f64::NEG_INFINITY, f64::max),
+            )
+        })
+        .collect()
+}
+
+/// The bounds and constraints a design lies on: within 0.5 % of the bound's range (the
+/// design variables) or of the bound itself (the constraints).
+pub fn bounds_hit(spec: &StudySpec, p: &DesignPoint) -> Vec<String> {
+    let mut out = Vec::new();
+    let near = |v: f64, b: f64, scale: f64| (v - b).abs() <= 0.005 * scale.abs().max(1e-12);
+    let (r0, r1) = spec.radius_bounds_m;
+    let (b0, b1) = spec.width_bounds_m;
+    for (name, v, lo, hi) in [("radius", p.radius_m, r0, r1), ("width", p.width_m, b0, b1)] {
+        if near(v, lo, hi - lo) {
+            out.push(format!("{name} at its lower bound {lo} m"));
+        }
+        if near(v, hi, hi - lo) {
+            out.push(format!("{name} at its upper bound {hi} m"));
+        }
+    }
+    let ar = p.width_m / (2.0 * p.radius_m);
+    let outer = 2.0 * (p.radius_m + spec.initial.grousers.height_m);
+    for c in &spec.constraints {
+        match *c {
+            Constraint::AspectRatio { min, max } => {
+                if near(ar, min, min) {
+                    out.push(format!("b/(2r) on its lower limit {min}"));
+                }
+                if near(ar, max, max) {
+                    out.push(format!("b/(2r) on its upper limit {max}"));
+                }
+            }
+            Constraint::StowageDiameter { max_m } if near(outer, max_m, max_m) => {
+                out.push(format!("outer diameter on the stowage limit {max_m} m"));
+            }
+            Constraint::MinPowerMargin { min_w } if near(p.metrics.min_power_margin_w(), min_w, 1.0) => {
+                out.push(format!("smallest power margin on its limit {min_w} W"));
+            }
+            Constraint::MaxWheelTorque { max_nm } if near(p.metrics.peak_torque_nm(), max_nm, max_nm) => {
+                out.push(format!("peak wheel torque on the rating {max_nm} N m"));
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn run_json(
+    spec: &StudySpec,
+    initial: &std::result::Result<DesignMetrics, DesignFailure>,
+    opt: &Optimization,
+) -> Value {
+    json!({
+        "formulation": spec.formulation.name(),
+        "objectives": spec.objectives.iter().map(|o| o.name()).collect::<Vec<_>>(),
+        "constraints": spec.constraints.iter().map(|c| c.describe()).collect::<Vec<_>>(),
+        "choice_rule": spec.choice.describe(),
+        "initial": match initial {
+            Ok(m) => metrics_json(m, spec.initial.radius_m, spec.initial.width_m),
+            Err(f) => json!({"infeasible": format!("{}: {}", f.state, f.error)}),
+        },
+        "chosen": opt.chosen.as_ref().map(|c| metrics_json(&c.metrics, c.radius_m, c.width_m)),
+        "chosen_on_bounds": opt.chosen.as_ref().map(|c| bounds_hit(spec, c)),
+        "front_size": opt.front.len(),
+        "front_extent": front_extent(spec, opt).iter()
+            .map(|(n, lo, hi)| json!({"objective": n, "min": lo, "max": hi})).collect::<Vec<_>>(),
+        "f2_vs_f1": f2_against_f1(spec, opt).map(|(s, a, r2)| json!({"slope_w": s, "intercept_w": a, "r_squared": r2})),
+        "infeasible": opt.infeasible_report,
+    })
+}
+
+/// Per formulation: the chosen design, the front's extent, the bounds the chosen design lies
+/// on, and (with both seed objectives) the slope and R² of f2 against f1.
+fn formulations_json(o: &StudyOutputs) -> Vec<Value> {
+    let mut v = Vec::new();
+    if let Some(opt) = &o.optimization {
+        v.push(run_json(&o.spec, &o.initial, opt));
+    }
+    if let Some(r) = &o.other {
+        v.push(run_json(&r.spec, &r.initial, &r.optimization));
+    }
+    v
+}
+
+fn seed_wheels_json(o: &StudyOutputs) -> Vec<Value> {
+    o.seed_wheels
+        .iter()
+        .map(|w| {
+            json!({
+                "name": w.name,
+                "radius_m": w.design.radius_m,
+                "width_m": w.design.width_m,
+                "by_formulation": w.by_formulation.iter().map(|(f, m)| json!({
+                    "formulation": f.name(),
+                    "metrics": match m {
+                        Ok(m) => metrics_json(m, w.design.radius_m, w.design.width_m),
+                        Err(e) => json!({"infeasible": format!("{}: {}", e.state, e.error)}),
+                    },
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect()
+}
+
+/// The 2-D projections of a front (every pair of objectives), with the feasible final
+/// population, the chosen design and the initial one.
+fn front_projections(
+    spec: &StudySpec,
+    initial: &std::result::Result<DesignMetrics, DesignFailure>,
+    opt: &Optimization,
+) -> Option<Figure> {
+    let m = spec.objectives.len();
+    if m < 2 || opt.front.is_empty() {
+        return None;
+    }
+    let label = |o: Objective| match o {
+        Objective::TractiveCoefficient => "mean tractive coefficient (-)".to_string(),
+        Objective::Capability => "mean capability, net of the slope (-)".to_string(),
+        Objective::PowerMargin => "mean power margin (W)".to_string(),
+        Objective::MaxSinkage => "largest sinkage (m)".to_string(),
+        Objective::WheelMass => "wheel mass (kg)".to_string(),
+        Objective::MobilityMass => "mobility mass, wheels + drives (kg)".to_string(),
+        Objective::MissionDistance => "mission distance (m)".to_string(),
+    };
+    let natural = |j: usize, f: f64| if spec.objectives[j].maximised() { -f } else { f };
+    let mut panels = Vec::new();
+    for a in 0..m {
+        for b in a + 1..m {
+            let (oa, ob) = (spec.objectives[a], spec.objectives[b]);
+            let pop: Vec<(f64, f64)> = opt
+                .state
+                .population
+                .iter()
+                .filter(|p| p.is_feasible())
+                .map(|p| (natural(a, p.f[a]), natural(b, p.f[b])))
+                .collect();
+            let front: Vec<(f64, f64)> = opt.front.iter().map(|p| (p.objectives[a], p.objectives[b])).collect();
+            let mut c = LineChart::new(format!("{} against {}", ob.name(), oa.name()), label(oa), label(ob))
+                .with_series(Series::new("final population (feasible)", pop, Style::Points))
+                .with_series(Series::new("front", front, Style::Points));
+            if let Ok(im) = initial {
+                c = c.with_marker(Marker::new("initial", (im.value(oa), im.value(ob))));
+            }
+            if let Some(ch) = &opt.chosen {
+                c = c.with_marker(Marker::new("chosen", (ch.objectives[a], ch.objectives[b])));
+            }
+            panels.push(c);
+        }
+    }
+    let cols = panels.len().min(3);
+    Some(Figure::new(
+        format!("Front of the {} formulation: 2-D projections", spec.formulation.name()),
+        cols,
+        panels,
+    ))
 }
 
 fn metrics_json(m: &DesignMetrics, r: f64, b: f64) -> Value {
@@ -58,6 +283,11 @@ fn metrics_json(m: &DesignMetrics, r: f64, b: f64) -> Value {
         "max_sinkage_m": m.max_sinkage_m(),
         "wheel_mass_kg": m.wheel_mass_kg,
         "mission_distance_m": m.mission_distance_m(),
+        "capability": m.capability(),
+        "drive_mass_kg": m.drive_mass_kg,
+        "mobility_mass_kg": m.mobility_mass_kg(),
+        "rover_mass_kg": m.rover_mass_kg,
+        "peak_torque_nm": m.peak_torque_nm(),
         "states": m.states,
     })
 }
@@ -96,7 +326,12 @@ pub fn summary_json(o: &StudyOutputs) -> Value {
         "study": s.name,
         "source": o.source,
         "seed": s.seed,
+        "formulation": s.formulation.name(),
         "optimization_fidelity": s.optimization_fidelity.name(),
+        "choice_rule": s.choice.describe(),
+        "provenance": provenance(s),
+        "formulations": formulations_json(o),
+        "seed_wheels": seed_wheels_json(o),
         "objectives": s.objectives.iter().map(|o| o.name()).collect::<Vec<_>>(),
         "constraints": s.constraints.iter().map(|c| c.describe()).collect::<Vec<_>>(),
         "initial": initial,
@@ -397,6 +632,46 @@ pub fn figures(o: &StudyOutputs) -> Vec<(&'static str, AnyChart)> {
         }
     }
 
+    if let Some(opt) = &o.optimization
+        && let Some(f) = front_projections(&o.spec, &o.initial, opt)
+    {
+        out.push(("front_projections", AnyChart::Figure(f)));
+    }
+    // The seed formulation's f2 against f1, with the fitted line, whichever run it is.
+    let seed_run = match (&o.optimization, &o.other) {
+        (Some(opt), _) if o.spec.formulation == Formulation::Seed => Some((&o.spec, opt)),
+        (_, Some(r)) if r.spec.formulation == Formulation::Seed => Some((&r.spec, &r.optimization)),
+        _ => None,
+    };
+    if let Some((spec, opt)) = seed_run
+        && let Some((slope, a, r2)) = f2_against_f1(spec, opt)
+    {
+        let ti = spec
+            .objectives
+            .iter()
+            .position(|x| *x == Objective::TractiveCoefficient);
+        let pi = spec.objectives.iter().position(|x| *x == Objective::PowerMargin);
+        if let (Some(ti), Some(pi)) = (ti, pi) {
+            let pts: Vec<(f64, f64)> = opt.front.iter().map(|p| (p.objectives[ti], p.objectives[pi])).collect();
+            let (lo, hi) = pts
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), p| (l.min(p.0), h.max(p.0)));
+            let line = vec![(lo, a + slope * lo), (hi, a + slope * hi)];
+            out.push((
+                "seed_f2_f1",
+                AnyChart::Line(
+                    LineChart::new(
+                        format!("Seed formulation: f2 against f1 on its front (slope {slope:.3} W, R² {r2:.3})"),
+                        "mean tractive coefficient f1 (-)",
+                        "mean power margin f2 (W)",
+                    )
+                    .with_series(Series::new("front", pts, Style::Points))
+                    .with_series(Series::new("least-squares line", line, Style::Line)),
+                ),
+            ));
+        }
+    }
+
     if !o.scenarios.is_empty() {
         let rovers: Vec<String> = dedup(o.scenarios.iter().map(|r| r.rover.clone()));
         let scen: Vec<String> = dedup(o.scenarios.iter().map(|r| r.scenario.clone()));
@@ -645,13 +920,15 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         h.push_str(&format!("<p class=\"bad\"><b>No feasible design.</b> {}</p>\n", esc(r)));
     }
     h.push_str(
-        "<p class=\"note\">Why the numbers differ from the seed's: the seed's power margin f2 (1.9 W) is positive, \
-        but with its stated 0.1 m² panel at η 0.27 the mean power over the daylight at 44° N is only about 17 W, \
-        below the 20 W of avionics alone, so every design here has a negative margin; the seed's rover, panel and \
-        driving states (its Figs. 7 and 9) are not in its text, and these are our assumptions (below). \
-        The tractive coefficients depend on the soil reading of Table 1 and on the contact model (MODEL.md §2–§3); \
-        the seed's chosen design lies outside its own b/(2r) band, so it can't be on our front.</p>\n",
+        "<p class=\"note\">Why the numbers differ from the seed's: with the seed's stated 0.1 m² panel at η 0.27 the mean power \
+        over the daylight at 44° N is about 17 W; the seed gives no avionics power, and 14 W is the value its +1.919 W margin of \
+        the initial wheel implies (17.05 W − 1.07 W of motor power − 1.919 W). The seed's rover, panel and driving states (its \
+        Figs. 7 and 9) are not in its text, and these are our assumptions (below). The tractive coefficients depend on the \
+        soil reading of Table 1 and on the contact model; the seed's chosen design lies outside its own b/(2r) band, so it \
+        can't be on our front.</p>\n",
     );
+
+    h.push_str(&formulations_html(o, &fig));
 
     h.push_str("<h2>Site power</h2>\n<p>Mean power obtained over the mission's daylight, with the rover's attitude in each driving state.</p>\n");
     h.push_str(&tab("power_by_state.csv"));
@@ -685,6 +962,9 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
             opt.state.params.pm_eta,
             esc(&s.constraints.iter().map(|c| c.describe()).collect::<Vec<_>>().join("; "))
         ));
+        h.push_str(&format!("<p>Chosen by the rule {}.</p>\n", esc(&s.choice.describe())));
+        h.push_str(&format!("<p>{}</p>\n", esc(&provenance(s))));
+        h.push_str(&fig("front_projections"));
         h.push_str(&fig("pareto"));
         h.push_str(&tab("pareto_front.csv"));
     } else {
@@ -744,9 +1024,25 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
     let p = &s.platform;
     for a in [
         format!(
-            "Reference rover (seed Fig. 7 is not in the text): {} kg, wheelbase {} m, track {} m, centre of mass {} m above the ground, 4 driven wheels on a passive differential rocker, motor efficiency {}, avionics {} W.",
+            "Reference rover (seed Fig. 7 is not in the text): {} kg with the initial wheels and drives, wheelbase {} m, track {} m, centre of mass {} m above the ground, 4 driven wheels on a passive differential rocker, motor efficiency {} (seed formulation), avionics {} W (back-solved from the seed's +1.919 W margin of its initial wheel).",
             p.mass_kg, p.wheelbase_m, p.track_m, p.cg_height_m, p.motor_efficiency, p.avionics_w
         ),
+        match s.drive.model {
+            rover_design::study::DriveModel::Gearmotor(g) => format!(
+                "Drive (operating-point formulation): DC gearmotor, R {} Ω, kt {} N m/A, I0 {} A, N {}, ηg {}, rated {} N m, limit {} N m (a 22 mm ironless DC motor on a three-stage 26 mm planetary gearhead); drive mass law {}.",
+                g.resistance_ohm,
+                g.torque_constant_nm_a,
+                g.no_load_current_a,
+                g.gear_ratio,
+                g.gear_efficiency,
+                g.rated_torque_nm,
+                g.max_torque_nm,
+                s.drive.mass.name()
+            ),
+            rover_design::study::DriveModel::Fixed { efficiency } => {
+                format!("Drive: constant efficiency {efficiency}.")
+            }
+        },
         format!(
             "Panel {} m² at η {}, mount {}; mission daylight {} days.",
             s.solar.panel.area_m2(),
@@ -837,4 +1133,188 @@ pub fn write_outputs(dir: &Path, o: &StudyOutputs, optimization_wall_s: f64) -> 
     write_file(&p, report_html(o)?.as_bytes())?;
     written.push(p);
     Ok(written)
+}
+
+/// Which run each quantity of the optimization comes from.
+pub fn provenance(s: &StudySpec) -> String {
+    use rover_design::study::Fidelity;
+    match (s.formulation, s.optimization_fidelity) {
+        (Formulation::Seed, Fidelity::QuasiStatic) => "Every quantity from the wheel load equilibrium at the fixed slip 0.2 on each state's plane.".into(),
+        (Formulation::Seed, Fidelity::Dynamic) => "Every quantity from one simulator run per state with the wheels held at slip 0.2 and the speed held by a drawbar load.".into(),
+        (Formulation::OperatingPoint, Fidelity::QuasiStatic) => "Power, slip, slip angle, sinkage and torque at each state's balancing operating point; capability from the same loads at slip 0.2; the mass closed over the peak torque.".into(),
+        (Formulation::OperatingPoint, Fidelity::Dynamic) => "The mass closed quasi-statically; then per state two simulator runs of that rover: the free run at the commanded speed gives the power (the gearmotor on each wheel's speed and motor torque), slip, slip angle, sinkage and torque; the slip-hold run at 0.2 gives the tractive coefficient and the capability.".into(),
+    }
+}
+
+fn metrics_row(label: &str, f: Formulation, m: &DesignMetrics, r: f64, b: f64) -> Vec<Cell> {
+    let mean = |g: fn(&rover_design::study::StateMetrics) -> f64| {
+        m.states.iter().map(g).sum::<f64>() / m.states.len().max(1) as f64
+    };
+    let limits: Vec<&str> = dedup(m.states.iter().map(|s| s.distance_limit.to_string()))
+        .into_iter()
+        .map(|s| match s.as_str() {
+            "full daylight" => "full daylight",
+            "power-limited" => "power-limited",
+            _ => "avionics exceed supply",
+        })
+        .collect();
+    vec![
+        label.into(),
+        f.name().into(),
+        r.into(),
+        b.into(),
+        m.tractive_coefficient().into(),
+        m.capability().into(),
+        m.power_margin_w().into(),
+        m.min_power_margin_w().into(),
+        mean(|s| s.drive_power_w).into(),
+        format!(
+            "{:.4} – {:.4}",
+            m.states.iter().map(|s| s.slip).fold(f64::INFINITY, f64::min),
+            m.states.iter().map(|s| s.slip).fold(f64::NEG_INFINITY, f64::max)
+        )
+        .into(),
+        m.mobility_mass_kg().into(),
+        m.rover_mass_kg.into(),
+        m.mission_distance_m().into(),
+        limits.join(", ").into(),
+    ]
+}
+
+const METRIC_COLUMNS: [&str; 14] = [
+    "design",
+    "formulation",
+    "radius_m",
+    "width_m",
+    "tractive_coefficient",
+    "capability",
+    "power_margin_w",
+    "min_power_margin_w",
+    "drive_power_w",
+    "slip (min – max)",
+    "mobility_mass_kg",
+    "rover_mass_kg",
+    "mission_distance_m",
+    "distance",
+];
+
+/// The side-by-side section: both formulations' chosen designs, their fronts' extents and
+/// the bounds they lie on, the seed formulation's f2 against f1, and the seed's wheels
+/// under both.
+fn formulations_html(o: &StudyOutputs, fig: &dyn Fn(&str) -> String) -> String {
+    let mut h = String::from("<h2>Formulations side by side</h2>\n");
+    h.push_str(&format!(
+        "<p>This study ran the <b>{}</b> formulation{}. <i>seed</i>: every state at the fixed slip 0.2 with the speed held by a drawbar load, {} kg whatever the wheels, a constant motor efficiency {}; its power margin is then nearly a linear function of its traction. <i>operating-point</i>: each state at the slip (on the side slope the slip angle) that balances the rover's own weight on the slope, the drive power of the DC gearmotor there, the rover's mass the platform's fixed mass plus the design's wheels and drives; capability is the drawbar-pull coefficient at slip 0.2 net of the slope.</p>\n",
+        o.spec.formulation.name(),
+        if o.other.is_some() { "; the other one is shown beside it, at quasi-static fidelity" } else { "" },
+        o.spec.platform.mass_kg,
+        o.spec.platform.motor_efficiency
+    ));
+    let mut runs: Vec<(
+        &StudySpec,
+        &std::result::Result<DesignMetrics, DesignFailure>,
+        &Optimization,
+    )> = Vec::new();
+    if let Some(opt) = &o.optimization {
+        runs.push((&o.spec, &o.initial, opt));
+    }
+    if let Some(r) = &o.other {
+        runs.push((&r.spec, &r.initial, &r.optimization));
+    }
+    let mut t = Table::new(METRIC_COLUMNS);
+    for (spec, initial, opt) in &runs {
+        if let Ok(m) = initial {
+            t.push(metrics_row(
+                "initial",
+                spec.formulation,
+                m,
+                spec.initial.radius_m,
+                spec.initial.width_m,
+            ));
+        }
+        if let Some(c) = &opt.chosen {
+            t.push(metrics_row(
+                "chosen",
+                spec.formulation,
+                &c.metrics,
+                c.radius_m,
+                c.width_m,
+            ));
+        }
+    }
+    h.push_str(&html_table(&t));
+    let mut t = Table::new([
+        "formulation",
+        "objectives",
+        "rule",
+        "front size",
+        "front extent",
+        "chosen design lies on",
+    ]);
+    for (spec, _, opt) in &runs {
+        let extent = front_extent(spec, opt)
+            .iter()
+            .map(|(n, lo, hi)| format!("{n} {} … {}", fmt_num(*lo), fmt_num(*hi)))
+            .collect::<Vec<_>>()
+            .join("; ");
+        let on = opt.chosen.as_ref().map_or("no feasible design".to_string(), |c| {
+            let b = bounds_hit(spec, c);
+            if b.is_empty() {
+                "no bound (interior)".to_string()
+            } else {
+                b.join("; ")
+            }
+        });
+        t.push(vec![
+            spec.formulation.name().into(),
+            spec.objectives
+                .iter()
+                .map(|x| x.name())
+                .collect::<Vec<_>>()
+                .join(", ")
+                .into(),
+            spec.choice.describe().into(),
+            opt.front.len().into(),
+            extent.into(),
+            on.into(),
+        ]);
+    }
+    h.push_str(&html_table(&t));
+    for (spec, _, opt) in &runs {
+        if spec.formulation == Formulation::Seed
+            && let Some((slope, _, r2)) = f2_against_f1(spec, opt)
+        {
+            h.push_str(&format!(
+                "<p class=\"note\">Seed formulation: over its front of {} designs, f2 (mean power margin) against f1 (mean tractive coefficient) has the least-squares slope <b>{:.4} W</b> per unit of f1 and R² = <b>{:.4}</b>: the power margin is nearly a linear function of the traction, so the front is no real trade-off.</p>\n",
+                opt.front.len(),
+                slope,
+                r2
+            ));
+        }
+    }
+    h.push_str(&fig("seed_f2_f1"));
+    if !o.seed_wheels.is_empty() {
+        h.push_str("<h3>The seed's wheels under both formulations</h3>\n<p>The seed's initial wheel (r 0.045 m, b 0.06 m) and its reported chosen wheel (r 0.06 m, b 0.10 m), each evaluated quasi-statically under both formulations. The distance column says what sets the drive fraction clamp((Pobt − Pavionics)/Pdrive, 0, 1) in the states.</p>\n");
+        let mut t = Table::new(METRIC_COLUMNS);
+        for w in &o.seed_wheels {
+            for (f, m) in &w.by_formulation {
+                match m {
+                    Ok(m) => t.push(metrics_row(&w.name, *f, m, w.design.radius_m, w.design.width_m)),
+                    Err(e) => {
+                        let mut row: Vec<Cell> = vec![
+                            w.name.as_str().into(),
+                            f.name().into(),
+                            w.design.radius_m.into(),
+                            w.design.width_m.into(),
+                        ];
+                        row.extend((0..9).map(|_| Cell::Empty));
+                        row.push(format!("infeasible in {}: {}", e.state, e.error).into());
+                        t.push(row);
+                    }
+                }
+            }
+        }
+        h.push_str(&html_table(&t));
+    }
+    h
 }
