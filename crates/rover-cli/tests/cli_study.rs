@@ -180,7 +180,7 @@ fn print_default_is_the_commented_embedded_study() {
 
 #[test]
 fn dynamic_fidelity_optimizes_through_the_simulator_and_agrees_with_quasi_static() {
-    let mut tc = Vec::new();
+    let (mut tc, mut margin, mut drive) = (Vec::new(), Vec::new(), Vec::new());
     for fidelity in ["quasi-static", "dynamic"] {
         let d = scratch_dir(&format!("fidelity-{fidelity}"));
         let f = study_file(
@@ -193,7 +193,34 @@ fn dynamic_fidelity_optimizes_through_the_simulator_and_agrees_with_quasi_static
             serde_json::from_str(&std::fs::read_to_string(d.join("out/summary.json")).unwrap()).unwrap();
         assert_eq!(s["optimization_fidelity"], fidelity);
         tc.push(s["initial"]["tractive_coefficient"].as_f64().unwrap());
+        margin.push(s["initial"]["power_margin_w"].as_f64().unwrap());
+        drive.push(
+            s["initial"]["states"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|st| st["drive_power_w"].as_f64().unwrap())
+                .sum::<f64>()
+                / 5.0,
+        );
+        if fidelity == "dynamic" {
+            assert!(
+                s["provenance"].as_str().unwrap().contains("free run"),
+                "{}",
+                s["provenance"]
+            );
+        }
     }
+    // The free rover settles at the operating point the quasi-static balance solves for, so
+    // its drive power agrees with it to a few per cent (the transient's tail and the chassis'
+    // own attitude on each slope are the difference).
+    assert!(
+        (margin[1] - margin[0]).abs() < 0.05 * drive[0],
+        "margin quasi-static {} vs dynamic {} (drive power {})",
+        margin[0],
+        margin[1],
+        drive[0]
+    );
     // The simulator's steady state is the wheel equilibrium at the same slip (issue 6's 2 %
     // item), so the initial design's mean tractive coefficient agrees; the dynamic value also
     // carries the settling transient and the attitude the chassis takes on each slope.

@@ -413,7 +413,13 @@ pub fn bench(a: StudyArgs, repeats: usize) -> Result<()> {
         v[v.len() / 2]
     };
     let mut rows = Vec::new();
-    println!("threads: {}", pool.current_num_threads());
+    let load = || std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!(
+        "threads: {}, formulation {}, load average at the start: {}",
+        pool.current_num_threads(),
+        study.spec.formulation.name(),
+        load().split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+    );
     for fid in [Fidelity::QuasiStatic, Fidelity::Dynamic] {
         let reps = if fid == Fidelity::Dynamic {
             repeats.min(3)
@@ -455,6 +461,10 @@ pub fn bench(a: StudyArgs, repeats: usize) -> Result<()> {
     let row = (format!("whole study, {} runs", times.len()), median(times));
     println!("{:<44} median {:9.3} s", row.0, row.1);
     rows.push(row);
+    println!(
+        "load average at the end: {}",
+        load().split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+    );
     tracing::info!(?rows, "bench study done");
     Ok(())
 }

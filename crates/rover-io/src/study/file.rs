@@ -1222,6 +1222,32 @@ mod tests {
     }
 
     #[test]
+    fn the_formulation_sets_the_default_objectives_constraints_and_rule() {
+        let op = default_study().unwrap().spec;
+        assert_eq!(op.formulation, Formulation::OperatingPoint);
+        assert_eq!(
+            op.objectives,
+            vec![Objective::Capability, Objective::PowerMargin, Objective::MobilityMass]
+        );
+        assert_eq!(op.choice, ChoiceRule::ClosestToIdeal);
+        assert!(op.constraints.contains(&Constraint::MaxWheelTorque { max_nm: 2.0 }));
+        assert!(op.constraints.contains(&Constraint::StowageDiameter { max_m: 0.30 }));
+        assert!(op.constraints.contains(&Constraint::MinPowerMargin { min_w: 0.0 }));
+        assert_eq!(op.platform.avionics_w, 14.0);
+        let seed = study_from_text_as(DEFAULT_STUDY, Path::new("d"), Some("seed")).unwrap().spec;
+        assert_eq!(seed.formulation, Formulation::Seed);
+        assert_eq!(seed.objectives, vec![Objective::TractiveCoefficient, Objective::PowerMargin]);
+        assert_eq!(seed.constraints, vec![Constraint::AspectRatio { min: 0.438, max: 0.75 }]);
+        assert!(matches!(seed.choice, ChoiceRule::MaxTraction { exclude_extremes: 1, .. }));
+        // A file's own list wins over the formulation's.
+        let text = "[objectives]\nlist = [\"capability\", \"mobility_mass_kg\"]\n";
+        let s = study_from_text(text, Path::new("s.toml")).unwrap().spec;
+        assert_eq!(s.objectives, vec![Objective::Capability, Objective::MobilityMass]);
+        let e = study_from_text("[objectives]\nlist = []\n", Path::new("s.toml")).unwrap_err().to_string();
+        assert!(e.contains("objectives.list") && e.contains("line 2"), "{e}");
+    }
+
+    #[test]
     fn key_line_tracks_tables_and_arrays_of_tables() {
         let text = "a = 1\n[t]\nk = 2 # c\n[[s]]\nk = 3\n[[s]]\nk = 4\n";
         assert_eq!(key_line(text, "", None, "a"), Some(1));

@@ -844,7 +844,7 @@ fn fmt_num(v: f64) -> String {
 
 const CSS: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
-table{border-collapse:collapse;margin:1em 0;font-size:.9em}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
+table{border-collapse:collapse;margin:1em 0;font-size:.9em;display:block;overflow-x:auto;max-width:100%}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
 th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}.fig svg{max-width:100%;height:auto}\
 .note{background:#fff8e1;border-left:4px solid #e6a700;padding:.5em 1em}.bad{background:#fdecea;border-left:4px solid #c0392b;padding:.5em 1em}";
 
@@ -872,8 +872,8 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{CSS}</style></head><body>\n",
         esc(&s.name)
     ));
-    h.push_str(&format!("<h1>{}</h1>\n<p>Study file: <code>{}</code>. Seed {}, {} worker thread(s). Soil {}. Optimization at <b>{}</b> fidelity.</p>\n",
-        esc(&s.name), esc(&o.source), s.seed, o.threads, esc(&s.soil_name), s.optimization_fidelity.name()));
+    h.push_str(&format!("<h1>{}</h1>\n<p>Study file: <code>{}</code>. Seed {}, {} worker thread(s). Soil {}. <b>{}</b> formulation, optimization at <b>{}</b> fidelity.</p>\n",
+        esc(&s.name), esc(&o.source), s.seed, o.threads, esc(&s.soil_name), s.formulation.name(), s.optimization_fidelity.name()));
 
     // Headline.
     h.push_str("<h2>Result</h2>\n");
@@ -884,6 +884,8 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         "b/(2r)",
         "tractive_coefficient",
         "power_margin_w",
+        "capability",
+        "mobility_mass_kg",
     ]);
     if let Ok(m) = &o.initial {
         t.push(vec![
@@ -893,6 +895,8 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
             s.initial.aspect_ratio().into(),
             m.tractive_coefficient().into(),
             m.power_margin_w().into(),
+            m.capability().into(),
+            m.mobility_mass_kg().into(),
         ]);
     }
     if let Some(c) = o.optimization.as_ref().and_then(|x| x.chosen.as_ref()) {
@@ -903,6 +907,8 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
             (c.width_m / (2.0 * c.radius_m)).into(),
             c.metrics.tractive_coefficient().into(),
             c.metrics.power_margin_w().into(),
+            c.metrics.capability().into(),
+            c.metrics.mobility_mass_kg().into(),
         ]);
     }
     for p in SEED_POINTS {
@@ -913,6 +919,8 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
             (p.2 / (2.0 * p.1)).into(),
             p.3.into(),
             p.4.into(),
+            Cell::Empty,
+            Cell::Empty,
         ]);
     }
     h.push_str(&html_table(&t));
