@@ -1234,16 +1234,32 @@ mod tests {
         assert!(op.constraints.contains(&Constraint::StowageDiameter { max_m: 0.30 }));
         assert!(op.constraints.contains(&Constraint::MinPowerMargin { min_w: 0.0 }));
         assert_eq!(op.platform.avionics_w, 14.0);
-        let seed = study_from_text_as(DEFAULT_STUDY, Path::new("d"), Some("seed")).unwrap().spec;
+        let seed = study_from_text_as(DEFAULT_STUDY, Path::new("d"), Some("seed"))
+            .unwrap()
+            .spec;
         assert_eq!(seed.formulation, Formulation::Seed);
-        assert_eq!(seed.objectives, vec![Objective::TractiveCoefficient, Objective::PowerMargin]);
-        assert_eq!(seed.constraints, vec![Constraint::AspectRatio { min: 0.438, max: 0.75 }]);
-        assert!(matches!(seed.choice, ChoiceRule::MaxTraction { exclude_extremes: 1, .. }));
+        assert_eq!(
+            seed.objectives,
+            vec![Objective::TractiveCoefficient, Objective::PowerMargin]
+        );
+        assert_eq!(
+            seed.constraints,
+            vec![Constraint::AspectRatio { min: 0.438, max: 0.75 }]
+        );
+        assert!(matches!(
+            seed.choice,
+            ChoiceRule::MaxTraction {
+                exclude_extremes: 1,
+                ..
+            }
+        ));
         // A file's own list wins over the formulation's.
         let text = "[objectives]\nlist = [\"capability\", \"mobility_mass_kg\"]\n";
         let s = study_from_text(text, Path::new("s.toml")).unwrap().spec;
         assert_eq!(s.objectives, vec![Objective::Capability, Objective::MobilityMass]);
-        let e = study_from_text("[objectives]\nlist = []\n", Path::new("s.toml")).unwrap_err().to_string();
+        let e = study_from_text("[objectives]\nlist = []\n", Path::new("s.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("objectives.list") && e.contains("line 2"), "{e}");
     }
 
