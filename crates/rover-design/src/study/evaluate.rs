@@ -528,6 +528,28 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn a_steep_descent_is_held_by_braking_at_a_negative_slip() {
+        let (mut c, _) = op_context(17.0);
+        c.states.push(DrivingState {
+            name: "descend-15".into(),
+            slope_rad: (-15f64).to_radians(),
+            ..c.states[0].clone()
+        });
+        c.power_obtained_w.push(17.0);
+        let d = WheelDesign::smooth(0.045, 0.06);
+        let k = c.states.len() - 1;
+        let s = c.operating_state(&d, k, 20.0).unwrap();
+        let w = 20.0 * 1.625;
+        let need = w * (-15f64).to_radians().sin();
+        assert!(s.point.slip < 0.0, "slip {}", s.point.slip);
+        assert!((fresh_sum(&c, &d, k, &s.point, |f| f.fx_n) - need).abs() <= 1e-6 * w);
+        // The braking wheels turn slower than the body moves: ω = v (1 + λ)/r.
+        let omega = 0.05 * (1.0 + s.point.slip) / 0.045;
+        assert!((s.point.wheels[0].omega_rad_s - omega).abs() < 1e-12);
+        assert!(s.point.wheels.iter().all(|w| w.forces.ty_nm < 0.0));
+    }
+
+    #[test]
     fn a_climb_the_soil_cannot_hold_is_a_named_stall() {
         let (mut c, _) = op_context(17.0);
         c.states.push(DrivingState {
