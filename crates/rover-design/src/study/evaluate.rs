@@ -425,6 +425,7 @@ pub(crate) mod tests {
     use crate::study::operating::Stall;
     use rover_physics::soil::preset;
     use rover_physics::solar::{MeanMotion, Mount};
+    use rover_physics::wheel::Grousers;
 
     /// The reference platform on KLS-1 in the five seed states, with the same power
     /// obtained `power_w` in every state.
@@ -521,6 +522,61 @@ pub(crate) mod tests {
         assert!(at_zero.abs() < 1e-9 * w, "{at_zero}");
         // The flat state, same loads pattern, needs no slip angle.
         assert_eq!(c.operating_state(&d, 0, 20.0).unwrap().point.slip_angle_rad, 0.0);
+    }
+
+    #[test]
+    fn regression_a_lugged_wheel_inside_the_side_bulldozing_jump_is_held_not_unconverged() {
+        // 12 lugs 4 mm high on the initial wheel: the side-face bulldozing of the deeper
+        // sinkage jumps by more than the 2.2° side slope's lateral weight at β = 0, so no
+        // slip angle balances it and the solve used to end "did not converge". The rover
+        // holds the slope at β = 0, the bulldozing reaction carrying the lateral weight.
+        let (c, _) = op_context(17.0);
+        let d = WheelDesign {
+            radius_m: 0.045,
+            width_m: 0.06,
+            grousers: Grousers {
+                count: 12,
+                height_m: 0.004,
+                thickness_m: 0.003,
+            },
+        };
+        let k = 3;
+        let s = c.operating_state(&d, k, 20.0).unwrap();
+        let p = &s.point;
+        let w = 20.0 * 1.625;
+        let lateral = w * 2.2f64.to_radians().sin();
+        assert!(p.held_by_bulldozing);
+        assert_eq!(p.slip_angle_rad, 0.0);
+        assert!((p.sum_fy_n - lateral).abs() <= 1e-12 * w);
+        // The lateral weight lies inside the jump: either side of β = 0 the wheels push
+        // more than it, one way and the other.
+        let m = c.state_model(&d, k).unwrap();
+        let side = |beta: f64| -> f64 {
+            p.wheels
+                .iter()
+                .map(|wh| m.equilibrium(wh.load_n, p.slip, beta, None).unwrap().forces.fy_n)
+                .sum()
+        };
+        let (minus, plus) = (side(-1e-6), side(1e-6));
+        assert!(
+            minus > lateral && plus < lateral,
+            "ΣFy(−0) {minus}, ΣFy(+0) {plus}, demand {lateral}"
+        );
+        // The traction balance still holds.
+        let fx = fresh_sum(&c, &d, k, p, |f| f.fx_n);
+        assert!(
+            (fx - p.required_fx_n).abs() <= 1e-6 * w,
+            "ΣFx {fx} vs {}",
+            p.required_fx_n
+        );
+        // The smooth initial wheel sinks less: its jump is smaller than the demand, and it
+        // takes a slip angle (the test above).
+        assert!(
+            !c.operating_state(&WheelDesign::smooth(0.045, 0.06), k, 20.0)
+                .unwrap()
+                .point
+                .held_by_bulldozing
+        );
     }
 
     #[test]

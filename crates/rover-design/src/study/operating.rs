@@ -33,6 +33,8 @@ pub const MAX_SLIP_ANGLE_RAD: f64 = 1.0;
 pub const FORCE_TOLERANCE: f64 = 1e-7;
 /// Iterations of each one-dimensional solve.
 const MAX_ITERATIONS: usize = 80;
+/// The slip angle either side of 0 at which the side bulldozing's jump is probed \[rad\].
+const HOLD_PROBE_RAD: f64 = 1e-9;
 
 /// Why a state cannot be held.
 #[derive(Debug, Clone, PartialEq)]
@@ -161,8 +163,11 @@ pub struct OperatingPoint {
     pub wheels: [OpWheel; 4],
     /// ΣFx \[N\].
     pub sum_fx_n: f64,
-    /// ΣFy \[N\].
+    /// ΣFy \[N\]; when held by the side bulldozing, the reaction it gives.
     pub sum_fy_n: f64,
+    /// The rover holds its side slope at β = 0: the lateral weight lies inside the jump of
+    /// the side-face bulldozing force at β = 0, whose reaction carries it.
+    pub held_by_bulldozing: bool,
     /// ΣFz \[N\].
     pub sum_fz_n: f64,
     /// The ΣFx the balance needs: m g sin θ + F_tow \[N\].
@@ -349,13 +354,14 @@ fn solve_slip(
     Ok(r)
 }
 
-/// The slip angle that gives ΣFy = demand at slip λ.
+/// The slip angle that gives ΣFy = demand at slip λ, and whether the rover is held at β = 0
+/// by the side bulldozing's reaction (the demand inside its jump at β = 0).
 fn solve_slip_angle(
     model: &WheelTerrain,
     d: &Demand,
     slip: f64,
     warm: &mut [Option<f64>; 4],
-) -> Result<(f64, [WheelForces; 4]), StateError> {
+) -> Result<(f64, [WheelForces; 4], bool), StateError> {
     let tol = FORCE_TOLERANCE * d.weight_n;
     let h = |beta: f64, warm: &mut [Option<f64>; 4]| -> Result<(f64, [WheelForces; 4]), PhysicsError> {
         let f = wheel_forces(model, &d.loads_n, slip, beta, warm)?;
@@ -363,7 +369,16 @@ fn solve_slip_angle(
     };
     let (h0, f0) = h(0.0, warm)?;
     if h0.abs() <= tol {
-        return Ok((0.0, f0));
+        return Ok((0.0, f0, false));
+    }
+    // The side-face bulldozing resists the lateral motion whatever its speed: its force
+    // changes sign with β, a jump at β = 0 like Coulomb friction's. When the lateral weight
+    // lies inside that jump the rover holds the slope without side slip, β = 0, the
+    // bulldozing reaction carrying the lateral weight; no slip angle balances it otherwise.
+    let (hm, _) = h(-HOLD_PROBE_RAD, warm)?;
+    let (hp0, _) = h(HOLD_PROBE_RAD, warm)?;
+    if hm.signum() != hp0.signum() {
+        return Ok((0.0, f0, true));
     }
     // The direction of β whose lateral force moves toward the demand.
     let probe = 0.02;
@@ -393,9 +408,9 @@ fn solve_slip_angle(
         }));
     };
     let mut w = *warm;
-    let r = illinois(|x| h(x, &mut w), lo, hi, tol)?;
+    let (b, f) = illinois(|x| h(x, &mut w), lo, hi, tol)?;
     *warm = w;
-    Ok(r)
+    Ok((b, f, false))
 }
 
 /// Wheel speed for body speed v and slip λ (docs/wheel.md): driving ω = v/(r(1 − λ)),
@@ -421,16 +436,18 @@ pub fn solve(
     let mut beta = 0.0;
     let (mut slip, mut forces) = solve_slip(model, d, beta, &mut warm)?;
     let mut converged = d.fy_n == 0.0;
+    let mut held = false;
     for _ in 0..MAX_ITERATIONS {
         if converged {
             break;
         }
-        let (b, _) = solve_slip_angle(model, d, slip, &mut warm)?;
+        let (b, _, h) = solve_slip_angle(model, d, slip, &mut warm)?;
         beta = b;
+        held = h;
         let (s, f) = solve_slip(model, d, beta, &mut warm)?;
         slip = s;
         forces = f;
-        converged = (sum(&forces, |w| w.fy_n) - d.fy_n).abs() <= tol;
+        converged = held || (sum(&forces, |w| w.fy_n) - d.fy_n).abs() <= tol;
     }
     if !converged {
         return Err(StateError::Model(PhysicsError::NoConvergence {
@@ -468,7 +485,9 @@ pub fn solve(
         slip,
         slip_angle_rad: beta,
         sum_fx_n: sum(&forces, |w| w.fx_n),
-        sum_fy_n: sum(&forces, |w| w.fy_n),
+        // Held at β = 0, the bulldozing reaction carries the lateral weight.
+        sum_fy_n: if held { d.fy_n } else { sum(&forces, |w| w.fy_n) },
+        held_by_bulldozing: held,
         sum_fz_n: sum(&forces, |w| w.fz_n),
         required_fx_n: d.fx_n,
         required_fy_n: d.fy_n,
