@@ -20,7 +20,7 @@ use crate::fit::FitReport;
 use crate::fit::lm::{Model, Param, Transform, fit};
 use nalgebra::{DMatrix, SymmetricEigen};
 use rover_physics::soil::{PressureSinkage, Soil, SoilParams};
-use rover_physics::wheel::{ContactParams, Grousers, Interface, WheelGeometry, WheelTerrain};
+use rover_physics::wheel::{ContactParams, Grousers, Interface, LugModel, WheelGeometry, WheelTerrain};
 
 /// Which depth a measured sinkage is: of the lug tips (the deepest point) or of the rim
 /// between the lugs. The same on a smooth wheel.
@@ -203,6 +203,8 @@ pub enum CalibParam {
     InterfaceFriction,
     /// Wheel–soil adhesion ca \[Pa\] (smooth rims).
     Adhesion,
+    /// λs of Ding's lug model, re = r + λs h (lugged wheels).
+    LugHeightRatio,
 }
 
 /// A range of plausible values of a parameter, with where it comes from.
@@ -218,7 +220,7 @@ pub struct Plausible {
 
 impl CalibParam {
     /// Every parameter, in the order of [`CalibParam::parse`]'s list.
-    pub const ALL: [CalibParam; 11] = [
+    pub const ALL: [CalibParam; 12] = [
         CalibParam::A0,
         CalibParam::A1,
         CalibParam::Cohesion,
@@ -230,6 +232,7 @@ impl CalibParam {
         CalibParam::Rebound,
         CalibParam::InterfaceFriction,
         CalibParam::Adhesion,
+        CalibParam::LugHeightRatio,
     ];
 
     /// Parse a name as given to `--fit`: a0, a1, c, phi, K, n, n1, k (or keq, kphi),
@@ -247,13 +250,15 @@ impl CalibParam {
             "rebound" | "kappa" => CalibParam::Rebound,
             "delta" => CalibParam::InterfaceFriction,
             "ca" | "adhesion" => CalibParam::Adhesion,
+            "lambda_s" | "lug_height_ratio" => CalibParam::LugHeightRatio,
             other => {
                 return Err(DesignError::BadValue {
                     what: "calibration".into(),
                     field: format!("--fit {other}"),
                     value: f64::NAN,
-                    reason: "unknown parameter; valid: a0, a1, c, phi, K, n, n1, k (keq/kphi), rebound, delta, ca"
-                        .into(),
+                    reason:
+                        "unknown parameter; valid: a0, a1, c, phi, K, n, n1, k (keq/kphi), rebound, delta, ca, lambda_s"
+                            .into(),
                 });
             }
         })
@@ -277,14 +282,17 @@ impl CalibParam {
             CalibParam::Rebound => ("rebound_ratio", "-"),
             CalibParam::InterfaceFriction => ("interface_friction_angle_deg", "deg"),
             CalibParam::Adhesion => ("adhesion_pa", "Pa"),
+            CalibParam::LugHeightRatio => ("lug_height_ratio", "-"),
         }
     }
 
     pub(crate) fn transform(self) -> Transform {
         match self {
-            CalibParam::A1 | CalibParam::SlipSinkageN1 | CalibParam::Rebound | CalibParam::Adhesion => {
-                Transform::Linear
-            }
+            CalibParam::A1
+            | CalibParam::SlipSinkageN1
+            | CalibParam::Rebound
+            | CalibParam::Adhesion
+            | CalibParam::LugHeightRatio => Transform::Linear,
             _ => Transform::Log,
         }
     }
@@ -294,7 +302,7 @@ impl CalibParam {
     pub fn validity(self, soil: &SoilParams) -> (f64, f64) {
         let n0 = soil.pressure_sinkage.exponent();
         match self {
-            CalibParam::A0 | CalibParam::Rebound => (0.0, 1.0),
+            CalibParam::A0 | CalibParam::Rebound | CalibParam::LugHeightRatio => (0.0, 1.0),
             CalibParam::A1 => (-1.0, 1.0),
             CalibParam::Cohesion | CalibParam::Adhesion | CalibParam::ShearModulus | CalibParam::Modulus => {
                 (0.0, f64::INFINITY)
@@ -369,6 +377,11 @@ impl CalibParam {
                 hi: start.cohesion_pa,
                 source: "Potyondy, Geotechnique 11:339 (1961): adhesion below the soil's cohesion",
             },
+            CalibParam::LugHeightRatio => Plausible {
+                lo: 0.0,
+                hi: 1.0,
+                source: "its definition (Ding et al. 2011: between the rim and the lug tips)",
+            },
         }
     }
 
@@ -395,6 +408,10 @@ impl CalibParam {
                     i.friction_angle_rad.to_degrees()
                 }),
             CalibParam::Adhesion => contact.interface.map_or(0.0, |i| i.adhesion_pa),
+            CalibParam::LugHeightRatio => match contact.lugs {
+                LugModel::EquivalentRadius { height_ratio } => height_ratio,
+                LugModel::EquivalentStress => 0.5,
+            },
         }
     }
 
@@ -441,6 +458,7 @@ impl CalibParam {
                 i.adhesion_pa = v;
                 contact.interface = Some(i);
             }
+            CalibParam::LugHeightRatio => contact.lugs = LugModel::EquivalentRadius { height_ratio: v },
         }
     }
 }

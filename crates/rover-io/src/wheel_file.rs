@@ -27,10 +27,11 @@
 //! rut_memory = false                    # rear wheels in the front wheels' ruts (Wong)
 //! rut_k0_n_m3 = 0.0                     # unload-reload slope ku = k0 + Au zu
 //! rut_au_n_m4 = 5.03e8
+//! lug_height_ratio = 0.5                # optional: Ding's lug model, re = r + 0.5 h
 //! ```
 
 use crate::error::{Result, parse_toml, read_text};
-use rover_physics::wheel::{ContactParams, Interface, RepetitiveLoading, ShearMode};
+use rover_physics::wheel::{ContactParams, Interface, LugModel, RepetitiveLoading, ShearMode};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -103,6 +104,9 @@ pub struct ContactFile {
     /// Au of Wong's unload–reload slope \[N m⁻⁴\] (default: LETE sand, 5.03e8).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rut_au_n_m4: Option<f64>,
+    /// λs of Ding's lug model, re = r + λs h; absent: the seed's equivalent stress.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lug_height_ratio: Option<f64>,
 }
 
 impl ContactFile {
@@ -140,6 +144,9 @@ impl ContactFile {
             } else {
                 d.rut_memory
             },
+            lugs: self
+                .lug_height_ratio
+                .map_or(d.lugs, |height_ratio| LugModel::EquivalentRadius { height_ratio }),
         }
     }
 
@@ -158,6 +165,7 @@ impl ContactFile {
             rut_memory: self.rut_memory.or(other.rut_memory),
             rut_k0_n_m3: self.rut_k0_n_m3.or(other.rut_k0_n_m3),
             rut_au_n_m4: self.rut_au_n_m4.or(other.rut_au_n_m4),
+            lug_height_ratio: self.lug_height_ratio.or(other.lug_height_ratio),
         }
     }
 
@@ -176,6 +184,10 @@ impl ContactFile {
             rut_memory: Some(p.rut_memory.is_some()),
             rut_k0_n_m3: p.rut_memory.map(|r| r.k0_n_m3),
             rut_au_n_m4: p.rut_memory.map(|r| r.au_n_m4),
+            lug_height_ratio: match p.lugs {
+                LugModel::EquivalentRadius { height_ratio } => Some(height_ratio),
+                LugModel::EquivalentStress => None,
+            },
         }
     }
 }

@@ -402,3 +402,65 @@ fn interface_friction_bounds_the_rim_shear() {
     let bound = delta.tan() / e.forces.angles.entry.cos() * 1.001;
     assert!(ratio(&e) <= bound, "{} vs {bound}", ratio(&e));
 }
+
+/// Ding's lug model: with λs = 1 the equivalent surface is the lug tips and nothing
+/// protrudes, so the wheel is the smooth wheel of radius r + h; with λs < 1 the lug faces
+/// beyond re add thrust at driving slip (more pull than the equivalent smooth wheel alone at
+/// the same equivalent sinkage), and the rim sinkage is the tip sinkage less h.
+#[test]
+fn ding_lug_model_reduces_to_the_equivalent_smooth_wheel_and_adds_lug_thrust() {
+    use rover_physics::wheel::LugModel;
+    let (r, b, h) = (0.15, 0.16, 0.01);
+    let lugged = WheelGeometry::new(
+        r,
+        b,
+        Grousers {
+            count: 30,
+            height_m: h,
+            thickness_m: 0.002,
+        },
+    )
+    .unwrap();
+    let soil = preset("dry-sand").unwrap();
+    let with = |ratio: f64| {
+        WheelTerrain::new(
+            lugged,
+            soil.clone(),
+            ContactParams {
+                lugs: LugModel::EquivalentRadius { height_ratio: ratio },
+                ..ContactParams::default()
+            },
+            9.81,
+        )
+        .unwrap()
+    };
+    let smooth = |radius: f64| {
+        WheelTerrain::new(
+            WheelGeometry::smooth(radius, b).unwrap(),
+            soil.clone(),
+            ContactParams::default(),
+            9.81,
+        )
+        .unwrap()
+    };
+    let (a, e) = (with(1.0).forces(0.012, 0.3, 0.0), smooth(r + h).forces(0.012, 0.3, 0.0));
+    assert_eq!((a.fx_n, a.fz_n, a.ty_nm), (e.fx_n, e.fz_n, e.ty_nm));
+    let half = with(0.5).forces(0.012, 0.3, 0.0);
+    let eq = smooth(r + 0.5 * h).forces(0.012 - 0.5 * h, 0.3, 0.0);
+    assert!(half.fx_n > eq.fx_n && half.ty_nm > eq.ty_nm, "{half:?} vs {eq:?}");
+    assert!((half.rim_sinkage_m - (0.012 - h)).abs() < 1e-15);
+    assert!(
+        WheelTerrain::new(
+            lugged,
+            soil,
+            ContactParams {
+                lugs: LugModel::EquivalentRadius { height_ratio: 1.5 },
+                ..ContactParams::default()
+            },
+            9.81
+        )
+        .unwrap_err()
+        .to_string()
+        .contains("lug_height_ratio")
+    );
+}

@@ -109,6 +109,11 @@ pub struct WheelFlags {
     /// Wheel–soil adhesion ca [Pa], with the interface friction angle (default 0).
     #[arg(long, allow_hyphen_values = true)]
     adhesion: Option<f64>,
+    /// Ding et al. 2011's lug model: the wheel acts as a smooth one of radius r + λs h plus
+    /// the thrust of the lug faces, with this λs in [0, 1] (default: the seed's
+    /// equivalent stress).
+    #[arg(long, allow_hyphen_values = true)]
+    lug_height_ratio: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     format: FormatArg,
@@ -229,6 +234,7 @@ impl WheelFlags {
             rut_memory: file.contact.rut_memory,
             rut_k0_n_m3: file.contact.rut_k0_n_m3,
             rut_au_n_m4: file.contact.rut_au_n_m4,
+            lug_height_ratio: self.lug_height_ratio.or(file.contact.lug_height_ratio),
         };
         let contact: ContactParams = contact.resolve();
         let gravity = self.gravity.or(file.gravity_m_s2).unwrap_or(9.81);

@@ -15,7 +15,7 @@ pub mod stress;
 pub use equilibrium::Equilibrium;
 pub use geometry::{Grousers, WheelGeometry};
 pub use model::{
-    ContactParams, DEFAULT_NODES, Interface, RepetitiveLoading, Rut, ShearMode, WheelForces, WheelTerrain,
+    ContactParams, DEFAULT_NODES, Interface, LugModel, RepetitiveLoading, Rut, ShearMode, WheelForces, WheelTerrain,
     check_operating_point,
 };
 pub use slip::{slip_angle, slip_ratio, velocity_ratio};

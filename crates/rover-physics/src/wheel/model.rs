@@ -78,6 +78,27 @@ pub struct ContactParams {
     /// [`WheelTerrain::forces_in_rut`] and where the platform and the simulator pass ruts
     /// on. Default `None`: every wheel on virgin soil (the seed's model).
     pub rut_memory: Option<RepetitiveLoading>,
+    /// How lugs act. Default: the seed's equivalent stress.
+    pub lugs: LugModel,
+}
+
+/// How the lugs (grousers) of a wheel act on the soil.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum LugModel {
+    /// The seed's eq. 9: the lug tips carry μ of the soil's pressure on the outer radius,
+    /// the rim between them 1 − μ once it touches; shear on the outer radius.
+    #[default]
+    EquivalentStress,
+    /// After Ding et al. (J. Terramechanics 48:27, 2011): the soil trapped between the lugs
+    /// moves with the wheel, which acts as a smooth wheel of the equivalent radius
+    /// re = r + λs h (`height_ratio` λs ∈ [0, 1]); the part of each lug face beyond re
+    /// adds the thrust of the soil's passive resistance, mobilised with the shear
+    /// displacement (see [`WheelTerrain::forces`]).
+    EquivalentRadius {
+        /// λs ∈ [0, 1]: where between the rim (0) and the lug tips (1) the equivalent
+        /// surface lies.
+        height_ratio: f64,
+    },
 }
 
 /// Wong's repetitive-loading law (Wong, Theory of Ground Vehicles, 4th ed., 2008, §2.4.3;
@@ -125,6 +146,7 @@ impl Default for ContactParams {
             bulldozing: true,
             interface: None,
             rut_memory: None,
+            lugs: LugModel::EquivalentStress,
         }
     }
 }
@@ -155,6 +177,9 @@ impl ContactParams {
                 Range::ClosedOpen(0.0, std::f64::consts::FRAC_PI_2),
             )?;
             check("adhesion_pa", i.adhesion_pa, Range::ClosedOpen(0.0, f64::INFINITY))?;
+        }
+        if let LugModel::EquivalentRadius { height_ratio } = self.lugs {
+            check("lug_height_ratio", height_ratio, Range::Closed(0.0, 1.0))?;
         }
         if let Some(r) = self.rut_memory {
             check("rut_k0_n_m3", r.k0_n_m3, Range::ClosedOpen(0.0, f64::INFINITY))?;
@@ -253,6 +278,22 @@ pub struct WheelTerrain {
     n0: f64,
     /// The soil's pressure–sinkage law at this gravity (`Soil::pressure_sinkage_at`).
     law: PressureSinkage,
+    /// Ding's lug model: the smooth wheel of the equivalent radius and the lugs' share.
+    lug_eq: Option<Box<LugEquivalent>>,
+}
+
+/// A lugged wheel in Ding's model: a smooth wheel of radius re = r + λs h, and lug faces of
+/// height (1 − λs) h beyond it.
+#[derive(Debug, Clone)]
+struct LugEquivalent {
+    smooth: WheelTerrain,
+    /// (1 − λs) h \[m\].
+    protrusion_m: f64,
+    /// Lugs per radian, N/(2π).
+    per_radian: f64,
+    /// Rankine's passive coefficient Kp = tan²(45° + φ/2) and its root.
+    kp: f64,
+    sqrt_kp: f64,
 }
 
 /// Sums of the integrands over θ, before the prefactors.
@@ -287,7 +328,34 @@ impl WheelTerrain {
             )?;
         }
         let (d1, d2) = bulldozing_coefficients(soil.friction_angle_rad());
+        let lug_eq = match contact.lugs {
+            LugModel::EquivalentRadius { height_ratio } if geom.has_grousers() => {
+                let gr = geom.grousers();
+                let smooth_geom = WheelGeometry::smooth(geom.radius_m() + height_ratio * gr.height_m, geom.width_m())?;
+                let smooth = WheelTerrain::new(
+                    smooth_geom,
+                    soil.clone(),
+                    ContactParams {
+                        lugs: LugModel::EquivalentStress,
+                        ..contact
+                    },
+                    gravity_m_s2,
+                )?;
+                let kp = (std::f64::consts::FRAC_PI_4 + 0.5 * soil.friction_angle_rad())
+                    .tan()
+                    .powi(2);
+                Some(Box::new(LugEquivalent {
+                    smooth,
+                    protrusion_m: (1.0 - height_ratio) * gr.height_m,
+                    per_radian: f64::from(gr.count) / (2.0 * std::f64::consts::PI),
+                    kp,
+                    sqrt_kp: kp.sqrt(),
+                }))
+            }
+            _ => None,
+        };
         Ok(WheelTerrain {
+            lug_eq,
             unit_weight: soil.bulk_density_kg_m3() * gravity_m_s2,
             law: soil.pressure_sinkage_at(gravity_m_s2),
             geom,
@@ -389,6 +457,9 @@ impl WheelTerrain {
     #[inline(always)]
     fn evaluate<const RATE: bool>(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> (WheelForces, Option<f64>) {
         debug_assert!(sinkage_m >= 0.0 && sinkage_m <= self.geom.outer_radius_m() * (1.0 + 1e-12));
+        if let Some(eq) = &self.lug_eq {
+            return (self.lug_equivalent_forces(eq, sinkage_m, slip, slip_angle_rad), None);
+        }
         let rs = self.geom.outer_radius_m();
         let b = self.geom.width_m();
         let n = self.sinkage_exponent(slip);
@@ -628,6 +699,63 @@ impl WheelTerrain {
                 node.add::<false>(s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
             }
         }
+    }
+}
+
+impl WheelTerrain {
+    /// Ding's lug model at tip sinkage hs: the smooth wheel of radius re at sinkage
+    /// hs − (1 − λs) h, plus the thrust of the lug faces beyond re. A lug at rim angle θ
+    /// whose tip is zt = rs (cos θ − cos θft) below the surface presses a face of height
+    /// p = min((1 − λs) h, zt) against the soil, which resists with Rankine's passive
+    /// pressure γ z Kp + 2 c √Kp over the depths zt − p to zt (Bekker, *Theory of Land
+    /// Locomotion*, 1956, on grouser thrust; Wong, *Theory of Ground Vehicles*, §1.3):
+    /// F = b [γ Kp (zt² − (zt − p)²)/2 + 2 c √Kp p], mobilised as the shear is,
+    /// (1 − e^(−|j|/K)) sgn j with the displacement j of the lug tip. Spread over the N/(2π)
+    /// lugs per radian of the contact (an average over the wheel's turn), it acts along the
+    /// rim like a shear force: Fx += F cos θ, Fz += F sin θ, Ty += F (rs − p/2).
+    fn lug_equivalent_forces(&self, eq: &LugEquivalent, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> WheelForces {
+        let h = self.geom.grousers().height_m;
+        let rs = self.geom.outer_radius_m();
+        let re = eq.smooth.geometry().radius_m();
+        let he = (sinkage_m - eq.protrusion_m).clamp(0.0, re);
+        let mut out = if he > 0.0 {
+            eq.smooth.forces(he, slip, slip_angle_rad)
+        } else {
+            WheelForces::default()
+        };
+        out.sinkage_m = sinkage_m;
+        out.rim_sinkage_m = sinkage_m - h;
+        let tip = entry_angle(sinkage_m, rs);
+        if tip <= 0.0 {
+            return out;
+        }
+        let exit = if he > 0.0 { out.angles.exit } else { 0.0 };
+        let cos_tip = tip.cos();
+        let sin_tip = tip.sin();
+        let q = super::slip::velocity_ratio(slip);
+        let (c, k) = (self.soil.cohesion_pa(), self.soil.shear_modulus_x_m());
+        let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
+        let len = tip - exit;
+        for &(t, w) in &self.rule.maps[3] {
+            let th = exit + len * t;
+            let (sin_t, cos_t) = th.sin_cos();
+            let zt = rs * (cos_t - cos_tip);
+            if zt <= 0.0 {
+                continue;
+            }
+            let p = eq.protrusion_m.min(zt);
+            let face = self.unit_weight * eq.kp * (zt * zt - (zt - p) * (zt - p)) * 0.5 + 2.0 * c * eq.sqrt_kp * p;
+            let j = rs * ((tip - th) - q * (sin_tip - sin_t));
+            let f = janosi_hanamoto(face, j, k) * eq.per_radian * w * len;
+            fx += f * cos_t;
+            fz += f * sin_t;
+            ty += f * (rs - 0.5 * p);
+        }
+        let b = self.geom.width_m();
+        out.fx_n += b * fx;
+        out.fz_n += b * fz;
+        out.ty_nm += b * ty;
+        out
     }
 }
 
