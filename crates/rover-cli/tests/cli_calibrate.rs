@@ -15,7 +15,7 @@ fn calibration_on_the_seed_testbed_lowers_every_error_and_loads_back() {
         "data/seed_testbed.csv",
         "--fit",
         "K,n1",
-        "--out",
+        "--toml",
         out.to_str().unwrap(),
         "--plot",
         dir.join("cal.svg").to_str().unwrap(),
@@ -37,11 +37,11 @@ fn calibration_on_the_seed_testbed_lowers_every_error_and_loads_back() {
         "wheel",
         "--wheel-file",
         out.to_str().unwrap(),
-        "--radius",
+        "--wheel-radius-m",
         "0.06",
-        "--width",
+        "--wheel-width-m",
         "0.1",
-        "--load",
+        "--load-n",
         "48",
         "--slip",
         "0.5",
@@ -74,7 +74,7 @@ fn more_parameters_than_measurements_are_refused() {
         data.to_str().unwrap(),
         "--fit",
         "a0,K,c",
-        "--out",
+        "--toml",
         dir.join("x.toml").to_str().unwrap(),
     ]);
     assert!(!o.status.success());
@@ -102,7 +102,7 @@ fn bad_test_data_names_file_line_and_column() {
         data.to_str().unwrap(),
         "--fit",
         "K",
-        "--out",
+        "--toml",
         dir.join("x.toml").to_str().unwrap(),
     ]);
     assert!(!o.status.success());
@@ -132,7 +132,7 @@ fn at_bound_and_zero_measurements_are_reported_and_the_file_serves_a_study() {
         data.to_str().unwrap(),
         "--fit",
         "K,n1,rebound",
-        "--out",
+        "--toml",
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -181,7 +181,7 @@ fn wheel_validate_prints_the_base_and_the_cross_validated_medians() {
         "data/ding2011_single_wheel.csv",
         "--soil",
         "data/hit_simulant_ding2011.toml",
-        "--grouser-thickness",
+        "--grouser-thickness-m",
         "0.002",
         "--cross-validate",
         "wheel",
@@ -207,7 +207,7 @@ fn wheel_validate_prints_the_base_and_the_cross_validated_medians() {
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(
-        e.contains("grouser_thickness_m") && e.contains("--grouser-thickness"),
+        e.contains("grouser_thickness_m") && e.contains("--grouser-thickness-m"),
         "{e}"
     );
 }

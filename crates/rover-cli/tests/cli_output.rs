@@ -18,7 +18,7 @@ fn log_lines_carry_no_ansi_codes_when_stderr_is_not_a_terminal() {
         "bnh",
         "--preset",
         "seed",
-        "--out",
+        "--csv",
         d.join("bnh.csv").to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -60,7 +60,7 @@ fn an_unknown_fit_name_is_listed_without_nan() {
         "data/seed_testbed.csv",
         "--fit",
         "K,n2",
-        "--out",
+        "--toml",
         d.join("c.toml").to_str().unwrap(),
     ]);
     assert!(!o.status.success());
@@ -75,20 +75,20 @@ fn sweep(out: &str) -> std::process::Output {
     run(&[
         "wheel",
         "sweep",
-        "--radius",
+        "--wheel-radius-m",
         "0.06",
-        "--width",
+        "--wheel-width-m",
         "0.10",
-        "--load",
+        "--load-n",
         "48",
         "--slip",
         "0:0.9:0.1",
-        "--out",
+        "--csv",
         out,
     ])
 }
 
-/// With `--out F` the table goes to F alone.
+/// With `--csv F` the table goes to F alone.
 #[test]
 fn wheel_sweep_out_writes_the_file_and_prints_no_table() {
     let d = scratch_dir("sweep-out");
@@ -113,7 +113,7 @@ fn wheel_sweep_checks_the_output_path_before_the_work() {
     assert!(!o.status.success());
     assert_eq!(stdout(&o), "");
     let err = stderr(&o);
-    assert!(err.starts_with("error: --out ") && err.contains("sweep.csv"), "{err}");
+    assert!(err.starts_with("error: --csv ") && err.contains("sweep.csv"), "{err}");
     let dir_out = sweep(d.to_str().unwrap());
     assert!(!dir_out.status.success());
     assert!(stderr(&dir_out).contains("is a directory"), "{}", stderr(&dir_out));

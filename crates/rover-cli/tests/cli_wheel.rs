@@ -5,7 +5,15 @@ mod common;
 use common::{run, stderr, stdout};
 
 const BASE: [&str; 9] = [
-    "wheel", "--soil", "kls1", "--radius", "0.06", "--width", "0.10", "--load", "48",
+    "wheel",
+    "--soil",
+    "kls1",
+    "--wheel-radius-m",
+    "0.06",
+    "--wheel-width-m",
+    "0.10",
+    "--load-n",
+    "48",
 ];
 
 #[test]
@@ -39,7 +47,15 @@ fn wheel_json_has_the_documented_keys() {
 #[test]
 fn a_load_the_wheel_cannot_carry_exits_nonzero_with_one_line() {
     let o = run(&[
-        "wheel", "--radius", "0.06", "--width", "0.10", "--load", "48000", "--slip", "0.5",
+        "wheel",
+        "--wheel-radius-m",
+        "0.06",
+        "--wheel-width-m",
+        "0.10",
+        "--load-n",
+        "48000",
+        "--slip",
+        "0.5",
     ]);
     assert!(!o.status.success());
     let e = stderr(&o);
@@ -50,19 +66,19 @@ fn a_load_the_wheel_cannot_carry_exits_nonzero_with_one_line() {
 #[test]
 fn bad_flags_are_refused_naming_the_value_and_range() {
     let cases: [(&[&str], &str); 8] = [
-        (&["--radius", "-0.06"], "radius_m = -0.06"),
-        (&["--load", "nan"], "NaN"),
-        (&["--load", "-5"], "load_n = -5"),
+        (&["--wheel-radius-m", "-0.06"], "radius_m = -0.06"),
+        (&["--load-n", "nan"], "NaN"),
+        (&["--load-n", "-5"], "load_n = -5"),
         (&["--slip", "1.5"], "slip = 1.5"),
         (&["--slip-angle-deg", "95"], "(-90, 90)"),
-        (&["--gravity", "0"], "gravity_m_s2 = 0"),
+        (&["--gravity-m-s2", "0"], "gravity_m_s2 = 0"),
         (
             &[
                 "--grousers",
                 "8",
-                "--grouser-height",
+                "--grouser-height-m",
                 "0.01",
-                "--grouser-thickness",
+                "--grouser-thickness-m",
                 "inf",
             ],
             "grouser_thickness_m",
@@ -72,9 +88,9 @@ fn bad_flags_are_refused_naming_the_value_and_range() {
     for (extra, needle) in cases {
         // Start from a valid command and replace (or add) the flags of the case.
         let mut pairs = vec![
-            ("--radius", "0.06"),
-            ("--width", "0.10"),
-            ("--load", "48"),
+            ("--wheel-radius-m", "0.06"),
+            ("--wheel-width-m", "0.10"),
+            ("--load-n", "48"),
             ("--slip", "0.5"),
         ];
         for kv in extra.chunks(2) {
@@ -102,17 +118,17 @@ fn sweep_writes_csv_with_the_documented_header_and_reports_buried_points() {
     let o = run(&[
         "wheel",
         "sweep",
-        "--radius",
+        "--wheel-radius-m",
         "0.03",
-        "--width",
+        "--wheel-width-m",
         "0.03",
-        "--load",
+        "--load-n",
         "20,2000",
         "--slip",
         "0:0.9:0.45",
         "--format",
         "csv",
-        "--out",
+        "--csv",
         out.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -167,11 +183,11 @@ fn soil_show_prints_a_loadable_toml() {
         "wheel",
         "--soil-file",
         f.to_str().unwrap(),
-        "--radius",
+        "--wheel-radius-m",
         "0.06",
-        "--width",
+        "--wheel-width-m",
         "0.10",
-        "--load",
+        "--load-n",
         "48",
         "--slip",
         "0.5",

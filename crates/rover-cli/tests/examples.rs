@@ -128,7 +128,17 @@ fn example_wheel_file_runs() {
 fn example_soil_file_is_the_lunar_nominal_preset() {
     let args = |soil: &[&str]| {
         let mut a = vec![
-            "wheel", "--radius", "0.06", "--width", "0.10", "--load", "48", "--slip", "0.2", "--format", "json",
+            "wheel",
+            "--wheel-radius-m",
+            "0.06",
+            "--wheel-width-m",
+            "0.10",
+            "--load-n",
+            "48",
+            "--slip",
+            "0.2",
+            "--format",
+            "json",
         ];
         a.extend_from_slice(soil);
         let v: serde_json::Value = serde_json::from_str(&ok(&a)).unwrap();

@@ -75,7 +75,7 @@ fn regression_a_pds3_radix_outside_2_to_36() {
 fn regression_b_huge_values_never_reach_the_allocator() {
     let d = scratch_dir("b");
     refused(
-        &["power", "map", "--lat-step", "1e-300", "--out", &s(&d.join("map"))],
+        &["power", "map", "--lat-step-deg", "1e-300", "--out", &s(&d.join("map"))],
         "lat_step_deg = 1e-300",
     );
     refused(&["sim", "--duration-s", "1e300"], "duration_s = 1e300");
@@ -124,11 +124,19 @@ fn regression_c_no_hang_on_tiny_steps_huge_sizes_or_unbounded_counts() {
         "--threads = 1000000",
     );
     refused(
-        &["power", "map", "--lat-step", "1e-3", "--out", &s(&d.join("map"))],
+        &["power", "map", "--lat-step-deg", "1e-3", "--out", &s(&d.join("map"))],
         "lat_step_deg",
     );
     refused(
-        &["power", "--lat", "44", "--model", "seed", "--panel-area", "1e300"],
+        &[
+            "power",
+            "--lat-deg",
+            "44",
+            "--model",
+            "seed",
+            "--panel-area-m2",
+            "1e300",
+        ],
         "panel_area_m2 = 1e300",
     );
 }

@@ -43,7 +43,7 @@ fn run_score_and_resume() {
         "--seed",
         "3",
         "--quiet",
-        "--out",
+        "--csv",
         &s(&full),
     ]);
     ok(&[
@@ -61,7 +61,7 @@ fn run_score_and_resume() {
         "--quiet",
         "--checkpoint",
         &s(&cp),
-        "--out",
+        "--csv",
         &s(&part),
     ]);
     ok(&[
@@ -74,7 +74,7 @@ fn run_score_and_resume() {
         "--threads",
         "1",
         "--quiet",
-        "--out",
+        "--csv",
         &s(&resumed),
     ]);
     assert_eq!(population(&full), population(&resumed));
@@ -94,22 +94,22 @@ fn run_score_and_resume() {
 fn bad_flags_are_one_line_errors() {
     for (args, needle) in [
         (
-            vec!["moo", "run", "zdt1", "--pop", "2", "--out", "x.csv"],
+            vec!["moo", "run", "zdt1", "--pop", "2", "--csv", "x.csv"],
             "pop_size = 2",
         ),
         (
-            vec!["moo", "run", "zdt1", "--pop", "9", "--out", "x.csv"],
+            vec!["moo", "run", "zdt1", "--pop", "9", "--csv", "x.csv"],
             "must be even",
         ),
         (
-            vec!["moo", "run", "zdt1", "--pm-prob-var", "1.5", "--out", "x.csv"],
+            vec!["moo", "run", "zdt1", "--pm-prob-var", "1.5", "--csv", "x.csv"],
             "pm_prob_var = 1.5",
         ),
         (
-            vec!["moo", "run", "zdt1", "--sbx-eta", "-1", "--out", "x.csv"],
+            vec!["moo", "run", "zdt1", "--sbx-eta", "-1", "--csv", "x.csv"],
             "sbx_eta = -1",
         ),
-        (vec!["moo", "run", "nope", "--out", "x.csv"], "unknown"),
+        (vec!["moo", "run", "nope", "--csv", "x.csv"], "unknown"),
     ] {
         let out = run(&args);
         assert!(!out.status.success());

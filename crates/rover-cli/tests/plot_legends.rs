@@ -110,7 +110,7 @@ fn legends_cover_no_data_in_the_command_line_plots() {
         ),
         (
             "wheel sweep",
-            "wheel sweep --radius 0.06 --width 0.10 --load 48,80 --slip 0:0.9:0.1 --plot"
+            "wheel sweep --wheel-radius-m 0.06 --wheel-width-m 0.10 --load-n 48,80 --slip 0:0.9:0.1 --plot"
                 .split(' ')
                 .map(String::from)
                 .chain([f("sweep.svg")])
@@ -119,7 +119,7 @@ fn legends_cover_no_data_in_the_command_line_plots() {
         (
             "soil fit",
             "soil fit --pressure-sinkage data/kls1_bevameter.csv --shear-peak data/kls1_shear_peak.csv \
-             --shear-curve data/kls1_shear_curve.csv --base-soil kls1-bevameter --name fitted --out"
+             --shear-curve data/kls1_shear_curve.csv --base-soil kls1-bevameter --name fitted --toml"
                 .split_whitespace()
                 .map(String::from)
                 .chain([f("soil.toml"), "--plot".into(), f("fit.png")])
@@ -127,7 +127,7 @@ fn legends_cover_no_data_in_the_command_line_plots() {
         ),
         (
             "wheel calibrate",
-            "wheel calibrate --data data/seed_testbed.csv --fit K,n1 --out"
+            "wheel calibrate --data data/seed_testbed.csv --fit K,n1 --toml"
                 .split(' ')
                 .map(String::from)
                 .chain([f("cal.toml"), "--plot".into(), f("cal.svg")])
@@ -135,7 +135,7 @@ fn legends_cover_no_data_in_the_command_line_plots() {
         ),
         (
             "power",
-            "power --lat 44.12 --lon -19.51 --start 2027-01-07T20:24:00Z --days 3 --summary-only --plot"
+            "power --lat-deg 44.12 --lon-deg -19.51 --start 2027-01-07T20:24:00Z --days 3 --summary-only --plot"
                 .split(' ')
                 .map(String::from)
                 .chain([f("power.png")])
@@ -143,7 +143,7 @@ fn legends_cover_no_data_in_the_command_line_plots() {
         ),
         (
             "power map",
-            "power map --year 2027 --lat-step 30 --out"
+            "power map --year 2027 --lat-step-deg 30 --out"
                 .split(' ')
                 .map(String::from)
                 .chain([f("map")])

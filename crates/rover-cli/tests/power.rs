@@ -4,7 +4,7 @@ mod common;
 
 use common::run_text as run;
 
-const SITE: [&str; 6] = ["power", "--lat", "44.12", "--lon", "-19.51", "--start"];
+const SITE: [&str; 6] = ["power", "--lat-deg", "44.12", "--lon-deg", "-19.51", "--start"];
 
 #[test]
 fn csv_rows_carry_the_documented_columns() {
@@ -47,7 +47,17 @@ fn json_summary_of_a_lunar_day() {
 #[test]
 fn seed_model_counts_hours() {
     let (ok, out, err) = run(&[
-        "power", "--lat", "44.12", "--model", "seed", "--days", "1", "--step", "12h", "--format", "csv",
+        "power",
+        "--lat-deg",
+        "44.12",
+        "--model",
+        "seed",
+        "--days",
+        "1",
+        "--step",
+        "12h",
+        "--format",
+        "csv",
     ]);
     assert!(ok, "{err}");
     assert!(out.starts_with("time_h,"), "{out}");
@@ -56,25 +66,25 @@ fn seed_model_counts_hours() {
 #[test]
 fn bad_input_is_one_clear_line() {
     let cases: [(&[&str], &str); 6] = [
-        (&["power", "--lat", "95", "--model", "seed"], "latitude_deg = 95"),
+        (&["power", "--lat-deg", "95", "--model", "seed"], "latitude_deg = 95"),
         (
-            &["power", "--lat", "10", "--model", "seed", "--efficiency", "1.5"],
+            &["power", "--lat-deg", "10", "--model", "seed", "--efficiency", "1.5"],
             "efficiency = 1.5",
         ),
         (
-            &["power", "--lat", "10", "--model", "seed", "--panel-area", "-1"],
+            &["power", "--lat-deg", "10", "--model", "seed", "--panel-area-m2", "-1"],
             "panel_area_m2 = -1",
         ),
         (
-            &["power", "--lat", "10", "--start", "2027-13-07T20:24:00Z"],
+            &["power", "--lat-deg", "10", "--start", "2027-13-07T20:24:00Z"],
             "start.month = 13",
         ),
         (
-            &["power", "--lat", "10", "--model", "seed", "--step", "0s"],
+            &["power", "--lat-deg", "10", "--model", "seed", "--step", "0s"],
             "step_s = 0",
         ),
         (
-            &["power", "--lat", "10", "--model", "seed", "--step", "-1h"],
+            &["power", "--lat-deg", "10", "--model", "seed", "--step", "-1h"],
             "step_s = -3600",
         ),
     ];
@@ -85,7 +95,7 @@ fn bad_input_is_one_clear_line() {
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
         assert!(!err.contains("panicked"), "{err}");
     }
-    let (ok, _, err) = run(&["power", "--lat", "10", "--start", "next tuesday"]);
+    let (ok, _, err) = run(&["power", "--lat-deg", "10", "--start", "next tuesday"]);
     assert!(!ok && err.contains("start") && err.contains("next tuesday"), "{err}");
 }
 
@@ -98,7 +108,7 @@ fn map_writes_csv() {
         "map",
         "--year",
         "2027",
-        "--lat-step",
+        "--lat-step-deg",
         "30",
         "--step",
         "6h",
@@ -131,7 +141,7 @@ fn series_plot_is_written() {
     let p = path.to_str().unwrap();
     let (ok, _, err) = run(&[
         "power",
-        "--lat",
+        "--lat-deg",
         "44.12",
         "--model",
         "seed",

@@ -33,7 +33,7 @@ fn all_three_files_give_a_soil_file_that_loads_back() {
         "kls1-bevameter",
         "--name",
         "kls1-fitted",
-        "--out",
+        "--toml",
         out.to_str().unwrap(),
         "--plot",
         plot.to_str().unwrap(),
@@ -71,7 +71,7 @@ fn unfitted_parameters_come_from_the_base_soil() {
         &data("kls1_plate.csv"),
         "--name",
         "plate",
-        "--out",
+        "--toml",
         out.to_str().unwrap(),
     ]);
     let (stdout, stderr) = (common::stdout(&o), common::stderr(&o));
@@ -102,7 +102,7 @@ fn bad_data_fails_on_one_line_naming_file_line_and_column() {
         bad.to_str().unwrap(),
         "--name",
         "x",
-        "--out",
+        "--toml",
         scratch_file("x.toml").to_str().unwrap(),
     ]);
     let stderr = common::stderr(&o);
@@ -128,7 +128,7 @@ fn bekker_on_a_single_plate_is_refused() {
         "bekker",
         "--name",
         "x",
-        "--out",
+        "--toml",
         scratch_file("y.toml").to_str().unwrap(),
     ]);
     let stderr = common::stderr(&o);
@@ -155,7 +155,7 @@ fn fewer_points_than_parameters_are_refused_naming_the_file() {
         few.to_str().unwrap(),
         "--name",
         "x",
-        "--out",
+        "--toml",
         scratch_file("z.toml").to_str().unwrap(),
     ]);
     let stderr = common::stderr(&o);

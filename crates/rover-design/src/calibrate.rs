@@ -626,7 +626,7 @@ pub fn test_wheel(p: &TestPoint, grouser_thickness_m: f64) -> Result<WheelGeomet
                 field: "grouser_thickness_m".into(),
                 value: t,
                 reason: format!(
-                    "a wheel with {} lugs of {} m needs a lug thickness > 0: give the data column grouser_thickness_m or --grouser-thickness",
+                    "a wheel with {} lugs of {} m needs a lug thickness > 0: give the data column grouser_thickness_m or --grouser-thickness-m",
                     p.grousers, p.grouser_height_m
                 ),
             });

@@ -28,17 +28,32 @@ pub struct CalibrateArgs {
     /// Weights of the quantities, e.g. `sinkage=1,dp=1,torque=1`.
     #[arg(long, default_value = "sinkage=1,dp=1,torque=1")]
     weights: String,
-    /// Gravity of the tests [m/s²] (default 9.81, an Earth testbed).
-    #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
+    /// Gravity of the tests [m/s²] (default 9.81, an Earth testbed). Old name `--gravity`,
+    /// deprecated.
+    #[arg(
+        long = "gravity-m-s2",
+        alias = "gravity",
+        default_value_t = 9.81,
+        allow_hyphen_values = true
+    )]
     gravity: f64,
     /// Grouser thickness for lugged test wheels whose data give none (column
     /// grouser_thickness_m) [m]. No default, as in `rover-mdo wheel`: a lugged wheel needs
-    /// its thickness.
-    #[arg(long, allow_hyphen_values = true)]
+    /// its thickness. Old name `--grouser-thickness`, deprecated.
+    #[arg(
+        long = "grouser-thickness-m",
+        alias = "grouser-thickness",
+        allow_hyphen_values = true
+    )]
     grouser_thickness: Option<f64>,
-    /// The calibrated model (a wheel file with [soil], [contact] and [calibration]).
+    /// Output directory: writes the calibrated model as `wheel.toml` there and, with
+    /// --posterior, the samples as `posterior.csv` (created if missing).
+    #[arg(long, required_unless_present = "toml")]
+    out: Option<PathBuf>,
+    /// The calibrated model to write (a wheel file with [soil], [contact] and
+    /// [calibration]), instead of `--out`'s `wheel.toml`.
     #[arg(long)]
-    out: PathBuf,
+    toml: Option<PathBuf>,
     /// Plot model against measurement, before and after (.svg or .png); with --posterior,
     /// also the posterior's predictive band over slip.
     #[arg(long)]
@@ -50,8 +65,9 @@ pub struct CalibrateArgs {
     /// Seed of the posterior sampler.
     #[arg(long, default_value_t = 1)]
     seed: u64,
-    /// The posterior samples (CSV); default: --out with the extension .posterior.csv.
-    #[arg(long)]
+    /// The posterior samples (CSV); default `posterior.csv` in --out, or --toml with the
+    /// extension .posterior.csv. Old name `--samples-out`, deprecated.
+    #[arg(long = "posterior-csv", alias = "samples-out")]
     samples_out: Option<PathBuf>,
 }
 
@@ -80,15 +96,30 @@ pub fn parse_weights(s: &str) -> Result<Weights> {
 
 /// Run `wheel calibrate`.
 pub fn run(a: &CalibrateArgs) -> Result<()> {
+    let out_path = super::output_file(a.out.as_deref(), a.toml.as_deref(), "wheel.toml", "--toml")?
+        .context("wheel calibrate: give --out DIR or --toml FILE")?;
+    let samples_path = match (&a.samples_out, &a.toml) {
+        (Some(p), _) => Some(p.clone()),
+        (None, Some(t)) => Some(t.with_extension("posterior.csv")),
+        (None, None) => a.out.as_ref().map(|d| d.join("posterior.csv")),
+    };
+    if a.posterior.is_some()
+        && let Some(p) = &samples_path
+    {
+        super::check_output_file("--posterior-csv", p)?;
+    }
+    if let Some(p) = &a.plot {
+        super::check_output_file("--plot", p)?;
+    }
     let points = read_test_points(&a.data)?;
     let soil = super::soil::resolve_soil(&a.soil).context("--soil")?;
     let contact = match &a.wheel_file {
         Some(p) => rover_io::load_wheel_file(p).context("--wheel-file")?.contact.resolve(),
         None => ContactParams::default(),
     };
-    rover_physics::error::positive("gravity_m_s2", a.gravity).context("--gravity")?;
+    rover_physics::error::positive("gravity_m_s2", a.gravity).context("--gravity-m-s2")?;
     if let Some(t) = a.grouser_thickness {
-        rover_physics::error::positive("grouser_thickness_m", t).context("--grouser-thickness")?;
+        rover_physics::error::positive("grouser_thickness_m", t).context("--grouser-thickness-m")?;
     }
     let grouser_thickness = a.grouser_thickness.unwrap_or(0.0);
     let params = a
@@ -181,10 +212,9 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
             for (x, lp) in post.chain.samples.iter().zip(&post.chain.log_prob) {
                 samples.push(x.iter().map(|&v| Cell::from(v)).chain([Cell::from(*lp)]).collect());
             }
-            let path = a
-                .samples_out
+            let path = samples_path
                 .clone()
-                .unwrap_or_else(|| a.out.with_extension("posterior.csv"));
+                .unwrap_or_else(|| out_path.with_extension("posterior.csv"));
             rover_io::error::write_file(&path, samples.to_csv().as_bytes())?;
             eprintln!("wrote {}", path.display());
             Some(post)
@@ -257,8 +287,8 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
         calibration: Some(record),
         ..WheelFile::default()
     };
-    rover_io::error::write_file(&a.out, out.to_toml().as_bytes())?;
-    eprintln!("wrote {}", a.out.display());
+    rover_io::error::write_file(&out_path, out.to_toml().as_bytes())?;
+    eprintln!("wrote {}", out_path.display());
     if let Some(p) = &a.plot {
         let before = predict(&cal.soil, &cal.contact, a.gravity, grouser_thickness, &points)?;
         let after = predict(&report.soil, &report.contact, a.gravity, grouser_thickness, &points)?;

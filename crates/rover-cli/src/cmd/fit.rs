@@ -44,9 +44,13 @@ pub struct FitArgs {
     /// Name of the fitted soil (its `name` in the soil file).
     #[arg(long)]
     name: String,
-    /// The soil file to write (TOML; loads with `--soil-file` anywhere).
+    /// Output directory: writes the soil file as `soil.toml` there (created if missing).
+    #[arg(long, value_name = "DIR", required_unless_present = "toml")]
+    out: Option<PathBuf>,
+    /// The soil file to write (TOML; loads with `--soil-file` anywhere), instead of
+    /// `--out`'s `soil.toml`.
     #[arg(long, value_name = "SOIL.toml")]
-    out: PathBuf,
+    toml: Option<PathBuf>,
     /// Also plot the data and the fitted curves (.svg or .png).
     #[arg(long, value_name = "FIT.svg|png")]
     plot: Option<PathBuf>,
@@ -54,7 +58,13 @@ pub struct FitArgs {
     #[arg(long, default_value = "kls1", value_name = "NAME")]
     base_soil: String,
     /// Gravity under which the tests were run, for the Reece unit weight γ = ρ g [m s⁻²].
-    #[arg(long, default_value_t = 9.81, value_name = "G")]
+    /// Old name `--test-gravity-m-s2`, deprecated.
+    #[arg(
+        long = "gravity-m-s2",
+        alias = "test-gravity-m-s2",
+        default_value_t = 9.81,
+        value_name = "G"
+    )]
     test_gravity_m_s2: f64,
     /// Output format of the report.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
@@ -97,9 +107,14 @@ pub fn run(a: FitArgs) -> Result<()> {
     }
     if !(a.test_gravity_m_s2.is_finite() && a.test_gravity_m_s2 > 0.0) {
         bail!(
-            "--test-gravity-m-s2 = {} is out of range: valid range is (0, inf)",
+            "--gravity-m-s2 = {} is out of range: valid range is (0, inf)",
             a.test_gravity_m_s2
         );
+    }
+    let out = super::output_file(a.out.as_deref(), a.toml.as_deref(), "soil.toml", "--toml")?
+        .context("soil fit: give --out DIR or --toml FILE")?;
+    if let Some(p) = &a.plot {
+        super::check_output_file("--plot", p)?;
     }
     let base = resolve_soil(&a.base_soil).context("--base-soil")?;
     let mut fits = Fits {
@@ -152,7 +167,7 @@ pub fn run(a: FitArgs) -> Result<()> {
 
     let (params, origin) = compose(&a, &base, &fits);
     let comment = provenance(&a, &fits, &origin);
-    let soil = write_fitted_soil(&a.out, &params, &comment)?;
+    let soil = write_fitted_soil(&out, &params, &comment)?;
     let (ptable, ftable) = tables(&soil, &fits, &origin);
     let format: Format = a.format.into();
     match format {
@@ -160,7 +175,7 @@ pub fn run(a: FitArgs) -> Result<()> {
             let obj = serde_json::json!({
                 "parameters": serde_json::from_str::<serde_json::Value>(&ptable.to_json())?,
                 "fits": serde_json::from_str::<serde_json::Value>(&ftable.to_json())?,
-                "out": a.out.display().to_string(),
+                "out": out.display().to_string(),
             });
             println!("{}", serde_json::to_string_pretty(&obj)?);
         }
@@ -169,7 +184,7 @@ pub fn run(a: FitArgs) -> Result<()> {
             print!("{}", ptable.to_text());
             println!();
             print!("{}", ftable.to_text());
-            println!("wrote {}", a.out.display());
+            println!("wrote {}", out.display());
         }
     }
     for r in reports(&fits) {

@@ -87,3 +87,45 @@ pub fn check_output_file(flag: &str, path: &std::path::Path) -> anyhow::Result<(
     let _ = std::fs::remove_file(&probe);
     Ok(())
 }
+
+/// The path of one of a command's output files: `file` (from its single-file flag
+/// `file_flag`, e.g. `--csv`) when given, else `name` inside the output directory `out`
+/// (`--out`), else `None`. `--out` is always a directory: a path ending in `.ext` that is
+/// not an existing directory is refused with a message naming `file_flag`, since it is
+/// most likely the old single-file use of `--out`. The path found is checked with
+/// [`check_output_file`] before any work.
+pub fn output_file(
+    out: Option<&std::path::Path>,
+    file: Option<&std::path::Path>,
+    name: &str,
+    file_flag: &str,
+) -> anyhow::Result<Option<std::path::PathBuf>> {
+    if let Some(dir) = out {
+        check_output_dir(dir, file_flag)?;
+    }
+    let path = match (file, out) {
+        (Some(f), _) => f.to_path_buf(),
+        (None, Some(dir)) => dir.join(name),
+        (None, None) => return Ok(None),
+    };
+    let flag = if file.is_some() { file_flag } else { "--out" };
+    check_output_file(flag, &path)?;
+    Ok(Some(path))
+}
+
+/// Refuse `--out FILE` where `--out` must be a directory: an existing non-directory, or a
+/// new path whose extension names a file (`.csv`, `.toml`, `.json`, `.svg`, `.png`).
+pub fn check_output_dir(dir: &std::path::Path, file_flag: &str) -> anyhow::Result<()> {
+    let file_like = dir
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| ["csv", "toml", "json", "svg", "png"].contains(&e.to_ascii_lowercase().as_str()));
+    if dir.exists() && !dir.is_dir() || !dir.exists() && file_like {
+        anyhow::bail!(
+            "--out {}: --out is an output directory; to write a single file, use {file_flag} {}",
+            dir.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}

@@ -135,9 +135,13 @@ struct RunArgs {
     /// --gen may extend it, other operator flags must agree with it.
     #[arg(long)]
     resume: Option<PathBuf>,
-    /// Result file (nsga-front-csv/1).
+    /// Output directory: writes the result as `front.csv` (nsga-front-csv/1) there
+    /// (created if missing).
+    #[arg(long, required_unless_present = "csv")]
+    out: Option<PathBuf>,
+    /// Result file (nsga-front-csv/1), instead of `--out`'s `front.csv`.
     #[arg(long)]
-    out: PathBuf,
+    csv: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -200,6 +204,8 @@ fn problem_by_name(name: &str) -> Result<TestProblem> {
 }
 
 fn run_cmd(a: RunArgs) -> Result<()> {
+    let out = super::output_file(a.out.as_deref(), a.csv.as_deref(), "front.csv", "--csv")?
+        .context("moo run: give --out DIR or --csv FILE")?;
     let (problem, params, start) = match &a.resume {
         Some(path) => {
             let state = read_checkpoint(path).context("--resume")?;
@@ -265,7 +271,7 @@ fn run_cmd(a: RunArgs) -> Result<()> {
     if let Some(e) = failure {
         return Err(e);
     }
-    write_run_csv(&a.out, &RunFile::from_state(&state, wall_s)).context("--out")?;
+    write_run_csv(&out, &RunFile::from_state(&state, wall_s)).with_context(|| out.display().to_string())?;
     let score = problem.scorer().score(&state.feasible_objectives());
     eprintln!(
         "{}: {} generations, {} evaluations in {:.3} s; HV ratio {:.5}; wrote {}",
@@ -274,7 +280,7 @@ fn run_cmd(a: RunArgs) -> Result<()> {
         state.n_eval,
         wall_s,
         score.hv_ratio,
-        a.out.display()
+        out.display()
     );
     Ok(())
 }

@@ -42,8 +42,13 @@ enum ModelArg {
 /// Panel and rover attitude flags shared by both commands.
 #[derive(Debug, Args)]
 struct PanelFlags {
-    /// Panel area [m²].
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    /// Panel area [m²]. Old name `--panel-area`, deprecated.
+    #[arg(
+        long = "panel-area-m2",
+        alias = "panel-area",
+        default_value_t = 1.0,
+        allow_negative_numbers = true
+    )]
     panel_area: f64,
     /// Cell efficiency, in (0, 1].
     #[arg(long, default_value_t = 0.27, allow_negative_numbers = true)]
@@ -65,7 +70,7 @@ struct PanelFlags {
 impl PanelFlags {
     fn resolve(&self) -> Result<(Panel, Attitude)> {
         let mount = Mount::parse(&self.mount).context("--mount")?;
-        let panel = Panel::new(self.panel_area, self.efficiency, mount).context("--panel-area/--efficiency")?;
+        let panel = Panel::new(self.panel_area, self.efficiency, mount).context("--panel-area-m2/--efficiency")?;
         let att = Attitude::from_degrees(self.roll_deg, self.pitch_deg, self.heading_deg)
             .context("--roll-deg/--pitch-deg/--heading-deg")?;
         Ok((panel, att))
@@ -74,11 +79,16 @@ impl PanelFlags {
 
 #[derive(Debug, Args)]
 struct SeriesArgs {
-    /// Site latitude [deg], north positive.
-    #[arg(long, allow_negative_numbers = true)]
+    /// Site latitude [deg], north positive. Old name `--lat`, deprecated.
+    #[arg(long = "lat-deg", alias = "lat", allow_negative_numbers = true)]
     lat: Option<f64>,
-    /// Site longitude [deg], east positive.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    /// Site longitude [deg], east positive. Old name `--lon`, deprecated.
+    #[arg(
+        long = "lon-deg",
+        alias = "lon",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     lon: f64,
     /// Start, ISO-8601 UTC (2027-01-07T20:24:00Z); selects the ephemeris model.
     #[arg(long, conflicts_with = "model")]
@@ -113,11 +123,21 @@ struct MapArgs {
     /// Calendar year (UTC months).
     #[arg(long, default_value_t = 2027)]
     year: i32,
-    /// Latitude step [deg]; rows run from −90° to 90°.
-    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
+    /// Latitude step [deg]; rows run from −90° to 90°. Old name `--lat-step`, deprecated.
+    #[arg(
+        long = "lat-step-deg",
+        alias = "lat-step",
+        default_value_t = 5.0,
+        allow_negative_numbers = true
+    )]
     lat_step: f64,
-    /// Longitude of the column of sites [deg].
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    /// Longitude of the column of sites [deg]. Old name `--lon`, deprecated.
+    #[arg(
+        long = "lon-deg",
+        alias = "lon",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     lon: f64,
     /// Sampling step (energy by the trapezoidal rule over the lunar day starting each month).
     #[arg(long, default_value = "1h", allow_hyphen_values = true)]
@@ -158,9 +178,9 @@ fn time_cell(dated: bool, t0: f64, tt_s: f64) -> Cell {
 
 fn run_series(a: SeriesArgs) -> Result<()> {
     let Some(lat) = a.lat else {
-        bail!("--lat is required (site latitude in degrees, [-90, 90])");
+        bail!("--lat-deg is required (site latitude in degrees, [-90, 90])");
     };
-    let site = Site::from_degrees(lat, a.lon).context("--lat/--lon")?;
+    let site = Site::from_degrees(lat, a.lon).context("--lat-deg/--lon-deg")?;
     let (panel, att) = a.panel.resolve()?;
     let step_s = parse_duration("step", &a.step).context("--step")?;
     rover_physics::error::check("days", a.days, rover_physics::Range::Open(0.0, 36_500.0)).context("--days")?;
@@ -309,7 +329,7 @@ fn latitudes(step_deg: f64) -> Result<Vec<f64>> {
         step_deg,
         rover_physics::Range::Closed(rover_physics::limits::MIN_LAT_STEP_DEG, 90.0),
     )
-    .context("--lat-step")?;
+    .context("--lat-step-deg")?;
     let n = (180.0 / step_deg + 1e-9).floor() as usize;
     let mut v: Vec<f64> = (0..=n).map(|k| -90.0 + k as f64 * step_deg).collect();
     if (v[n] - 90.0).abs() > 1e-9 {
@@ -324,7 +344,7 @@ fn run_map(a: MapArgs) -> Result<()> {
     let lats = latitudes(a.lat_step)?;
     // 12 months × one synodic month of samples per latitude.
     rover_physics::limits::within_budget(
-        "--lat-step, --step",
+        "--lat-step-deg, --step",
         "Sun samples latitudes × 12 × 29.53 d / step",
         lats.len() as f64 * 12.0 * (29.53 * 86_400.0 / step_s).ceil(),
         rover_physics::limits::MAX_MAP_SAMPLES,

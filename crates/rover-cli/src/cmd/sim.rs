@@ -42,11 +42,22 @@ pub struct SimArgs {
     /// Rover file (TOML); default the reference rover of docs/model.md §4.
     #[arg(long)]
     rover_file: Option<PathBuf>,
-    /// Replace the rover's wheel by a smooth wheel of this radius [m] (with --wheel-width).
-    #[arg(long, requires = "wheel_width", allow_negative_numbers = true)]
+    /// Replace the rover's wheel by a smooth wheel of this radius [m] (with --wheel-width-m).
+    /// Old name `--wheel-radius`, deprecated.
+    #[arg(
+        long = "wheel-radius-m",
+        alias = "wheel-radius",
+        requires = "wheel_width",
+        allow_negative_numbers = true
+    )]
     wheel_radius: Option<f64>,
-    /// Width of the replacement wheel [m].
-    #[arg(long, requires = "wheel_radius", allow_negative_numbers = true)]
+    /// Width of the replacement wheel [m]. Old name `--wheel-width`, deprecated.
+    #[arg(
+        long = "wheel-width-m",
+        alias = "wheel-width",
+        requires = "wheel_radius",
+        allow_negative_numbers = true
+    )]
     wheel_width: Option<f64>,
     /// Soil preset (see `soil list`); default kls1.
     #[arg(long)]
@@ -214,7 +225,7 @@ fn rover(r: &Run) -> Result<Rover> {
         None => RoverParams::reference(),
     };
     if let Some((r, b)) = r.wheel {
-        params.wheel = WheelGeometry::smooth(r, b).context("--wheel-radius/--wheel-width")?;
+        params.wheel = WheelGeometry::smooth(r, b).context("--wheel-radius-m/--wheel-width-m")?;
     }
     params.build().context("rover")
 }

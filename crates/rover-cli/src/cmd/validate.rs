@@ -39,11 +39,21 @@ pub struct ValidateArgs {
     /// Weights of the quantities in the fits, e.g. `sinkage=1,dp=1,torque=1`.
     #[arg(long, default_value = "sinkage=1,dp=1,torque=1")]
     weights: String,
-    /// Gravity of the tests [m/s²].
-    #[arg(long, default_value_t = 9.81, allow_hyphen_values = true)]
+    /// Gravity of the tests [m/s²]. Old name `--gravity`, deprecated.
+    #[arg(
+        long = "gravity-m-s2",
+        alias = "gravity",
+        default_value_t = 9.81,
+        allow_hyphen_values = true
+    )]
     gravity: f64,
-    /// Grouser thickness for lugged test wheels whose data give none [m].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Grouser thickness for lugged test wheels whose data give none [m]. Old name
+    /// `--grouser-thickness`, deprecated.
+    #[arg(
+        long = "grouser-thickness-m",
+        alias = "grouser-thickness",
+        allow_hyphen_values = true
+    )]
     grouser_thickness: Option<f64>,
 }
 
@@ -78,9 +88,9 @@ pub fn run(a: &ValidateArgs) -> Result<()> {
             .or(&contact_file);
     }
     let contact: ContactParams = contact_file.resolve();
-    rover_physics::error::positive("gravity_m_s2", a.gravity).context("--gravity")?;
+    rover_physics::error::positive("gravity_m_s2", a.gravity).context("--gravity-m-s2")?;
     if let Some(t) = a.grouser_thickness {
-        rover_physics::error::positive("grouser_thickness_m", t).context("--grouser-thickness")?;
+        rover_physics::error::positive("grouser_thickness_m", t).context("--grouser-thickness-m")?;
     }
     let cal = Calibration {
         soil,

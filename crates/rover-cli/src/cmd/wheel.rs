@@ -35,9 +35,13 @@ enum WheelCommand {
 struct SweepArgs {
     #[command(flatten)]
     flags: WheelFlags,
-    /// Write the table as CSV to this file instead of printing it.
+    /// Output directory: writes the table as `sweep.csv` there instead of printing it
+    /// (created if missing).
     #[arg(long)]
     out: Option<PathBuf>,
+    /// Write the table as CSV to this file instead of printing it.
+    #[arg(long)]
+    csv: Option<PathBuf>,
 }
 
 /// Flags shared by `wheel` and `wheel sweep`. Each numeric flag may instead come from
@@ -53,14 +57,15 @@ pub struct WheelFlags {
     /// Wheel TOML file with geometry, contact parameters and operating point.
     #[arg(long)]
     wheel_file: Option<PathBuf>,
-    /// Rim radius r [m].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Rim radius r [m]. Old name `--radius`, deprecated.
+    #[arg(long = "wheel-radius-m", alias = "radius", allow_hyphen_values = true)]
     radius: Option<f64>,
-    /// Wheel width b [m].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Wheel width b [m]. Old name `--width`, deprecated.
+    #[arg(long = "wheel-width-m", alias = "width", allow_hyphen_values = true)]
     width: Option<f64>,
-    /// Normal load W [N]; in a sweep also a list or range `start:stop:step`.
-    #[arg(long, allow_hyphen_values = true)]
+    /// Normal load W [N]; in a sweep also a list or range `start:stop:step`. Old name
+    /// `--load`, deprecated.
+    #[arg(long = "load-n", alias = "load", allow_hyphen_values = true)]
     load: Option<String>,
     /// Slip ratio λ in [-1, 1]; in a sweep also a list or range `start:stop:step`.
     #[arg(long, allow_hyphen_values = true)]
@@ -71,14 +76,19 @@ pub struct WheelFlags {
     /// Number of grousers N (0: smooth wheel).
     #[arg(long)]
     grousers: Option<u32>,
-    /// Grouser height h [m].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Grouser height h [m]. Old name `--grouser-height`, deprecated.
+    #[arg(long = "grouser-height-m", alias = "grouser-height", allow_hyphen_values = true)]
     grouser_height: Option<f64>,
-    /// Grouser thickness tg [m].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Grouser thickness tg [m]. Old name `--grouser-thickness`, deprecated.
+    #[arg(
+        long = "grouser-thickness-m",
+        alias = "grouser-thickness",
+        allow_hyphen_values = true
+    )]
     grouser_thickness: Option<f64>,
-    /// Gravity g [m/s²] (default 9.81, the Earth testbed; the Moon is 1.625).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Gravity g [m/s²] (default 9.81, the Earth testbed; the Moon is 1.625). Old name
+    /// `--gravity`, deprecated.
+    #[arg(long = "gravity-m-s2", alias = "gravity", allow_hyphen_values = true)]
     gravity: Option<f64>,
     /// a0 in θm = (a0 + a1 λ) θf (default 0.4).
     #[arg(long, allow_hyphen_values = true)]
@@ -106,8 +116,9 @@ pub struct WheelFlags {
     /// ca + σ tan δ (default: no interface limit).
     #[arg(long, allow_hyphen_values = true)]
     interface_friction_angle_deg: Option<f64>,
-    /// Wheel–soil adhesion ca [Pa], with the interface friction angle (default 0).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Wheel–soil adhesion ca [Pa], with the interface friction angle (default 0). Old name
+    /// `--adhesion`, deprecated.
+    #[arg(long = "adhesion-pa", alias = "adhesion", allow_hyphen_values = true)]
     adhesion: Option<f64>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
@@ -189,11 +200,11 @@ impl WheelFlags {
         let radius = self
             .radius
             .or(file.radius_m)
-            .ok_or_else(|| anyhow!("missing --radius (or radius_m in --wheel-file)"))?;
+            .ok_or_else(|| anyhow!("missing --wheel-radius-m (or radius_m in --wheel-file)"))?;
         let width = self
             .width
             .or(file.width_m)
-            .ok_or_else(|| anyhow!("missing --width (or width_m in --wheel-file)"))?;
+            .ok_or_else(|| anyhow!("missing --wheel-width-m (or width_m in --wheel-file)"))?;
         let grousers = Grousers {
             count: self.grousers.or(file.grousers).unwrap_or(0),
             height_m: self.grouser_height.or(file.grouser_height_m).unwrap_or(0.0),
@@ -248,7 +259,7 @@ impl WheelFlags {
             (None, None) => Err(anyhow!("missing {flag}")),
         };
         Ok(WheelSetup {
-            loads: values("--load", &self.load, file.load_n, None)?,
+            loads: values("--load-n", &self.load, file.load_n, None)?,
             slips: values("--slip", &self.slip, file.slip, None)?,
             slip_angles_deg: values("--slip-angle-deg", &self.slip_angle_deg, file.slip_angle_deg, Some(0.0))?,
             model,
@@ -340,7 +351,7 @@ fn single(flags: &WheelFlags) -> Result<()> {
             _ => bail!("{flag} takes one value here; use `rover-mdo wheel sweep` for lists and ranges"),
         }
     };
-    let load = one("--load", &setup.loads)?;
+    let load = one("--load-n", &setup.loads)?;
     let slip = one("--slip", &setup.slips)?;
     let beta_deg = one("--slip-angle-deg", &setup.slip_angles_deg)?;
     check_slip_angle_deg(beta_deg)?;
@@ -399,9 +410,7 @@ fn check_slip_angle_deg(v: f64) -> Result<()> {
 }
 
 fn sweep(a: &SweepArgs) -> Result<()> {
-    if let Some(out) = &a.out {
-        super::check_output_file("--out", out)?;
-    }
+    let csv = super::output_file(a.out.as_deref(), a.csv.as_deref(), "sweep.csv", "--csv")?;
     if let Some(p) = &a.flags.plot {
         super::check_output_file("--plot", p)?;
     }
@@ -413,10 +422,10 @@ fn sweep(a: &SweepArgs) -> Result<()> {
         rover_physics::wheel::check_operating_point(s, 0.0).context("--slip")?;
     }
     for &w in &setup.loads {
-        rover_physics::error::positive("load_n", w).context("--load")?;
+        rover_physics::error::positive("load_n", w).context("--load-n")?;
     }
     rover_physics::limits::within_budget(
-        "--load, --slip, --slip-angle-deg",
+        "--load-n, --slip, --slip-angle-deg",
         "sweep points loads × slips × slip angles",
         setup.loads.len() as f64 * setup.slips.len() as f64 * setup.slip_angles_deg.len() as f64,
         rover_physics::limits::MAX_WHEEL_SWEEP_POINTS,
@@ -432,8 +441,8 @@ fn sweep(a: &SweepArgs) -> Result<()> {
             points.push(pts);
         }
     }
-    // With --out the table goes to the file alone; without, to standard output.
-    match &a.out {
+    // With --out or --csv the table goes to the file alone; without, to standard output.
+    match &csv {
         Some(out) => {
             rover_io::error::write_file(out, t.to_csv().as_bytes())?;
             eprintln!("wrote {}", out.display());
