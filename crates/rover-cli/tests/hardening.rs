@@ -110,17 +110,17 @@ fn regression_c_no_hang_on_tiny_steps_huge_sizes_or_unbounded_counts() {
             "--gen",
             "18446744073709551615",
             "--quiet",
-            "--out",
+            "--csv",
             &front,
         ],
         "n_gen",
     );
     refused(
-        &["moo", "run", "zdt1", "--pop", "1000000000", "--quiet", "--out", &front],
+        &["moo", "run", "zdt1", "--pop", "1000000000", "--quiet", "--csv", &front],
         "pop_size",
     );
     refused(
-        &["moo", "run", "zdt1", "--threads", "1000000", "--quiet", "--out", &front],
+        &["moo", "run", "zdt1", "--threads", "1000000", "--quiet", "--csv", &front],
         "--threads = 1000000",
     );
     refused(
@@ -305,7 +305,7 @@ fn regression_tampered_checkpoints_are_refused() {
             "--quiet",
             "--checkpoint",
             &s(&cp),
-            "--out",
+            "--csv",
             &s(&d.join("front.csv")),
         ],
         Duration::from_secs(60),
@@ -328,7 +328,7 @@ fn regression_tampered_checkpoints_are_refused() {
         std::fs::write(&f, serde_json::to_string(&t).unwrap()).unwrap();
         let out = s(&d.join("resumed.csv"));
         refused(
-            &["moo", "run", "--resume", &s(&f), "--gen", "3", "--quiet", "--out", &out],
+            &["moo", "run", "--resume", &s(&f), "--gen", "3", "--quiet", "--csv", &out],
             needle,
         );
     }
