@@ -17,7 +17,7 @@ DATA = ROOT / "data"
 def test_power_series_over_a_datetime64_range_equals_rover_mdo_power(cli):
     t = np.arange(np.datetime64("2027-01-07T20:24"), np.datetime64("2027-01-09T20:24"), np.timedelta64(1, "h"))
     d = rover_mdo.power_series(t, latitude_deg=44.12, longitude_deg=-19.51, mount="tilt:30,180")
-    code, out, err = cli("power", "--lat", "44.12", "--lon", "-19.51", "--start", "2027-01-07T20:24:00Z",
+    code, out, err = cli("power", "--lat-deg", "44.12", "--lon-deg", "-19.51", "--start", "2027-01-07T20:24:00Z",
                          "--mount", "tilt:30,180", "--days", "2", "--step", "1h", "--format", "csv")
     assert code == 0, err
     rows = list(csv.DictReader(out.splitlines()))

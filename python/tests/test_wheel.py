@@ -152,7 +152,7 @@ def test_bad_arguments_raise_with_the_command_line_message(cli, tmp_path):
     # Negative radius: ValueError, the CLI's line exactly.
     with pytest.raises(ValueError) as e:
         rover_mdo.Wheel(-0.1, 0.1)
-    assert str(e.value) == cli_message(cli, "wheel", "--radius", "-0.1", "--width", "0.1", "--load", "48", "--slip", "0.5")
+    assert str(e.value) == cli_message(cli, "wheel", "--wheel-radius-m", "-0.1", "--wheel-width-m", "0.1", "--load-n", "48", "--slip", "0.5")
     # NaN slip: the CLI refuses it where it reads the value (from a wheel file here), with
     # the model's message.
     f = tmp_path / "w.toml"
@@ -165,12 +165,12 @@ def test_bad_arguments_raise_with_the_command_line_message(cli, tmp_path):
     with pytest.raises(rover_mdo.BuriedError) as e:
         rover_mdo.Wheel(0.06, 0.1).equilibrium(4800.0, 0.5)
     assert isinstance(e.value, ValueError)
-    assert str(e.value) == cli_message(cli, "wheel", "--radius", "0.06", "--width", "0.1", "--load", "4800", "--slip", "0.5")
+    assert str(e.value) == cli_message(cli, "wheel", "--wheel-radius-m", "0.06", "--wheel-width-m", "0.1", "--load-n", "4800", "--slip", "0.5")
     # A missing soil file: FileNotFoundError, the CLI's message after its flag name.
     missing = tmp_path / "nope.toml"
     with pytest.raises(FileNotFoundError) as e:
         rover_mdo.Soil.from_file(missing)
-    assert cli_message(cli, "wheel", "--soil-file", missing, "--radius", "0.06", "--width", "0.1", "--load", "48", "--slip", "0.5") == f"--soil-file: {e.value}"
+    assert cli_message(cli, "wheel", "--soil-file", missing, "--wheel-radius-m", "0.06", "--wheel-width-m", "0.1", "--load-n", "48", "--slip", "0.5") == f"--soil-file: {e.value}"
     # A missing study file.
     with pytest.raises(FileNotFoundError) as e:
         rover_mdo.Study(missing)
@@ -178,7 +178,7 @@ def test_bad_arguments_raise_with_the_command_line_message(cli, tmp_path):
     # An unknown soil name.
     with pytest.raises(ValueError) as e:
         rover_mdo.Wheel(0.06, 0.1, "moon-dust")
-    assert f"--soil: {e.value}" == cli_message(cli, "wheel", "--soil", "moon-dust", "--radius", "0.06", "--width", "0.1", "--load", "48", "--slip", "0.5")
+    assert f"--soil: {e.value}" == cli_message(cli, "wheel", "--soil", "moon-dust", "--wheel-radius-m", "0.06", "--wheel-width-m", "0.1", "--load-n", "48", "--slip", "0.5")
 
 
 def test_batch_errors_name_the_first_bad_point():

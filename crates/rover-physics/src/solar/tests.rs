@@ -374,7 +374,7 @@ fn bad_input_errors_name_field_value_and_range() {
         e.contains("panel_area_m2") && e.contains("-1") && e.contains("(0, 1e4]"),
         "{e}"
     );
-    // `power --panel-area 1e300` wrote inf.
+    // `power --panel-area-m2 1e300` (then `--panel-area`) wrote inf.
     let e = Panel::new(1e300, 0.27, Mount::Horizontal).unwrap_err().to_string();
     assert!(e.contains("panel_area_m2 = 1e300"), "{e}");
     let e = TimeGrid::new(0.0, 86_400.0, 0.0).unwrap_err().to_string();
