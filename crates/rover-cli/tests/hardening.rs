@@ -75,7 +75,7 @@ fn regression_a_pds3_radix_outside_2_to_36() {
 fn regression_b_huge_values_never_reach_the_allocator() {
     let d = scratch_dir("b");
     refused(
-        &["power", "map", "--lat-step", "1e-300", "--out", &s(&d.join("map"))],
+        &["power", "map", "--lat-step-deg", "1e-300", "--out", &s(&d.join("map"))],
         "lat_step_deg = 1e-300",
     );
     refused(&["sim", "--duration-s", "1e300"], "duration_s = 1e300");
@@ -110,25 +110,33 @@ fn regression_c_no_hang_on_tiny_steps_huge_sizes_or_unbounded_counts() {
             "--gen",
             "18446744073709551615",
             "--quiet",
-            "--out",
+            "--csv",
             &front,
         ],
         "n_gen",
     );
     refused(
-        &["moo", "run", "zdt1", "--pop", "1000000000", "--quiet", "--out", &front],
+        &["moo", "run", "zdt1", "--pop", "1000000000", "--quiet", "--csv", &front],
         "pop_size",
     );
     refused(
-        &["moo", "run", "zdt1", "--threads", "1000000", "--quiet", "--out", &front],
+        &["moo", "run", "zdt1", "--threads", "1000000", "--quiet", "--csv", &front],
         "--threads = 1000000",
     );
     refused(
-        &["power", "map", "--lat-step", "1e-3", "--out", &s(&d.join("map"))],
+        &["power", "map", "--lat-step-deg", "1e-3", "--out", &s(&d.join("map"))],
         "lat_step_deg",
     );
     refused(
-        &["power", "--lat", "44", "--model", "seed", "--panel-area", "1e300"],
+        &[
+            "power",
+            "--lat-deg",
+            "44",
+            "--model",
+            "seed",
+            "--panel-area-m2",
+            "1e300",
+        ],
         "panel_area_m2 = 1e300",
     );
 }
@@ -297,7 +305,7 @@ fn regression_tampered_checkpoints_are_refused() {
             "--quiet",
             "--checkpoint",
             &s(&cp),
-            "--out",
+            "--csv",
             &s(&d.join("front.csv")),
         ],
         Duration::from_secs(60),
@@ -320,7 +328,7 @@ fn regression_tampered_checkpoints_are_refused() {
         std::fs::write(&f, serde_json::to_string(&t).unwrap()).unwrap();
         let out = s(&d.join("resumed.csv"));
         refused(
-            &["moo", "run", "--resume", &s(&f), "--gen", "3", "--quiet", "--out", &out],
+            &["moo", "run", "--resume", &s(&f), "--gen", "3", "--quiet", "--csv", &out],
             needle,
         );
     }
