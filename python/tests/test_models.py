@@ -75,7 +75,7 @@ def test_soil_fits_on_arrays():
 def test_calibration_on_arrays_equals_rover_mdo_wheel_calibrate(cli, tmp_path):
     t = read("seed_testbed.csv")
     out = tmp_path / "cal.toml"
-    code, _, err = cli("wheel", "calibrate", "--data", DATA / "seed_testbed.csv", "--fit", "K,n1", "--out", out)
+    code, _, err = cli("wheel", "calibrate", "--data", DATA / "seed_testbed.csv", "--fit", "K,n1", "--toml", out)
     assert code == 0, err
     r = rover_mdo.calibrate(
         radius_m=t["radius_m"], width_m=t["width_m"], load_n=t["load_n"], slip=t["slip"],

@@ -141,10 +141,11 @@ def test_pymoo_nsga2_and_our_nsga2_reach_the_same_hypervolume(small_study):
     # One normalisation for every run: the ideal and nadir of all the fronts together.
     allf = np.concatenate([f for v in fronts.values() for f in v])
     lo, hi = allf.min(axis=0), allf.max(axis=0)
-    hv = HV(ref_point=np.full(2, 1.1))
+    hv = HV(ref_point=np.full(problem.n_obj, 1.1))
     score = {k: [hv((f - lo) / (hi - lo)) for f in v] for k, v in fronts.items()}
     ours, theirs = np.median(score["rover-mdo"]), np.median(score["pymoo"])
     spread = max(np.subtract(*np.percentile(score["pymoo"], [75, 25])), np.subtract(*np.percentile(score["rover-mdo"], [75, 25])))
     # Within noise: the medians of seven seeds differ by less than the larger interquartile
     # range plus 1 % (two seed-to-seed spreads of a 50 x 10 run on a two-variable problem).
+    print(f"hypervolume medians: rover-mdo {ours:.4f}, pymoo {theirs:.4f}, spread {spread:.4f}")
     assert abs(ours - theirs) <= spread + 0.01 * max(ours, theirs), (score, ours, theirs)
