@@ -168,3 +168,81 @@ fn rigid_and_rocker_bogie_rovers_match_the_single_wheel_equilibrium() {
         }
     }
 }
+
+/// Rut memory (Wong's unload–reload law) in the simulator: on flat ground at steady state
+/// each rear wheel runs in the rut its front wheel leaves, and sits at the single-wheel
+/// equilibrium in that rut (`equilibrium_in_rut`, the law the quasi-static platform
+/// evaluation uses), while the front wheels stay at the virgin equilibrium (within the 2 %
+/// of the test above). The rear wheels agree to 3e-8; the 1e-5 bound is the simulator's
+/// force-reuse tolerance (`REUSE_TOLERANCE`), the largest relative change of sinkage, slip
+/// or rut depth over which it extrapolates a wheel's wrench instead of evaluating it.
+#[test]
+fn rear_wheels_run_in_the_front_wheels_ruts_at_the_single_wheel_equilibrium_in_a_rut() {
+    use rover_physics::wheel::{ContactParams, RepetitiveLoading, WheelForces, WheelTerrain};
+    let (rover, virgin_wt, sc, ground) = shortened("flat", 60.0, 20.0);
+    let contact = ContactParams {
+        rut_memory: Some(RepetitiveLoading::default()),
+        ..*virgin_wt.contact()
+    };
+    let wt = WheelTerrain::new(
+        *virgin_wt.geometry(),
+        virgin_wt.soil().clone(),
+        contact,
+        virgin_wt.gravity_m_s2(),
+    )
+    .unwrap();
+    let out = run(&rover, &wt, &ground, &sc);
+    let virgin = run(&rover, &virgin_wt, &ground, &sc);
+    let last = out.rows.last().unwrap();
+    let last_virgin = virgin.rows.last().unwrap();
+    // Wheels front to rear, left side first: 0 front-left, 1 rear-left, 2 front-right,
+    // 3 rear-right.
+    for (front, rear) in [(0, 1), (2, 3)] {
+        let f = &last.wheels[front];
+        let r = &last.wheels[rear];
+        let fe = wt.equilibrium(f.fz_n, f.slip, f.slip_angle_rad, None).unwrap().forces;
+        assert!(
+            rel(f.sinkage_m, fe.sinkage_m) < 0.02 && rel(f.fx_n, fe.fx_n) < 0.02,
+            "front {f:?} vs {fe:?}"
+        );
+        let rut = wt.rut_left(
+            &WheelForces {
+                sinkage_m: f.sinkage_m,
+                ..WheelForces::default()
+            },
+            f.slip,
+            None,
+        );
+        let re = wt
+            .equilibrium_in_rut(r.fz_n, r.slip, r.slip_angle_rad, None, Some(&rut))
+            .unwrap()
+            .forces;
+        eprintln!(
+            "rear {rear}: load {} sinkage {} / {} Fx {} / {} Ty {} / {}; front rut {} m; without ruts Fx {}",
+            r.fz_n,
+            r.sinkage_m,
+            re.sinkage_m,
+            r.fx_n,
+            re.fx_n,
+            r.torque_nm,
+            re.ty_nm,
+            rut.depth_m,
+            last_virgin.wheels[rear].fx_n
+        );
+        for (a, b) in [(r.sinkage_m, re.sinkage_m), (r.fx_n, re.fx_n), (r.torque_nm, re.ty_nm)] {
+            assert!(rel(a, b) < 1e-5, "rear {rear}: {r:?} vs {re:?}");
+        }
+        // In the rut the rear wheel meets soil already compacted to the front wheel's depth:
+        // it sinks below that depth, and it differs from the virgin rear wheel.
+        assert!(
+            r.sinkage_m >= rut.depth_m * 0.999,
+            "{} vs rut {}",
+            r.sinkage_m,
+            rut.depth_m
+        );
+        assert!(
+            rel(r.fx_n, last_virgin.wheels[rear].fx_n) > 1e-3,
+            "the rut changes nothing"
+        );
+    }
+}

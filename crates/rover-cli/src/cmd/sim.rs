@@ -14,7 +14,7 @@ use rover_physics::sim::{
     Drive, Ground, Output, Path as SimPath, Plane, SCENARIO_PRESETS, Scenario, WithRocks, simulate,
 };
 use rover_physics::terrain::{self, CraterField, GridSpec, HeightMap, Rock, RockField};
-use rover_physics::wheel::{ContactParams, WheelGeometry, WheelTerrain};
+use rover_physics::wheel::{ContactParams, RepetitiveLoading, WheelGeometry, WheelTerrain};
 use std::path::{Path, PathBuf};
 
 use super::soil::soil_from_flags;
@@ -117,6 +117,10 @@ pub struct SimArgs {
     /// `<name>-series.<ext>`.
     #[arg(long, num_args = 0..=1)]
     plot: Option<Option<PathBuf>>,
+    /// Rut memory: each rear wheel runs in the rut of the wheel ahead on its side, the soil
+    /// below the rut following Wong's unload–reload law (LETE sand constants; docs/wheel.md).
+    #[arg(long)]
+    rut_memory: bool,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -356,8 +360,11 @@ pub fn run(a: SimArgs) -> Result<()> {
     sc.validate().context("scenario")?;
     // One run per output directory, held until the outputs are written.
     let _run_dir = a.out.as_deref().map(rover_io::run::RunDir::acquire).transpose()?;
-    let wt = WheelTerrain::new(rover.params().wheel, soil, ContactParams::default(), sc.gravity_m_s2)
-        .context("wheel model")?;
+    let contact = ContactParams {
+        rut_memory: a.rut_memory.then(RepetitiveLoading::default),
+        ..ContactParams::default()
+    };
+    let wt = WheelTerrain::new(rover.params().wheel, soil, contact, sc.gravity_m_s2).context("wheel model")?;
 
     let steps = (sc.duration_s / sc.dt_s).round() as u64;
     let bar = if a.quiet || steps < 50_000 {

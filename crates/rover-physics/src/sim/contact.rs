@@ -8,7 +8,7 @@ use super::model::RoverModel;
 use super::rim;
 use super::summary::WheelState;
 use crate::error::{PhysicsError, Result};
-use crate::wheel::WheelTerrain;
+use crate::wheel::{Rut, WheelTerrain};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Matrix6x4, Vector3, Vector6};
 
 /// Regularization speed v_rest \[m/s\]: the floor of the slip and slip-angle denominators,
@@ -105,6 +105,10 @@ pub(super) struct Linearization {
     /// (λ, β, h) and wrench of the last evaluation of the wheel model.
     evaluated: [f64; 3],
     w_evaluated: Vector6<f64>,
+    /// Depth of the rut the wheel ran in at the linearization and at the last evaluation
+    /// \[m\] (0: none).
+    rut_depth_m: f64,
+    evaluated_rut_depth_m: f64,
 }
 
 /// One wheel's contact at one instant.
@@ -159,6 +163,7 @@ impl Ctx<'_> {
         v: &DVector<f64>,
         i: usize,
         cache: &mut Option<Linearization>,
+        rut: Option<&Rut>,
     ) -> Result<Contact> {
         let body = self.model.wheel_body[i];
         let c_rel = kin.pos[body];
@@ -243,6 +248,9 @@ impl Ctx<'_> {
         // Side-face bulldozing enters the model as sgn(β) Rb: a jump of 2 Rb at β = 0, which
         // makes any time stepping chatter. It is ramped in linearly over |β| < β0
         // (BULLDOZING_RAMP_RAD), as the soil wedge needs some lateral travel to build up.
+        // A wheel in the rut of the wheel ahead (rut memory): the rut's depth is a further
+        // coordinate of the wrench, held to the same refresh and reuse tolerances.
+        let rut_depth = rut.map_or(0.0, |r| r.depth_m);
         let stale = match cache {
             None => true,
             Some(l) => {
@@ -250,16 +258,18 @@ impl Ctx<'_> {
                     || (lam - l.point[0]).abs() > LINEARIZATION_SHIFT
                     || (beta - l.point[1]).abs() > LINEARIZATION_SHIFT
                     || (sinkage - l.point[2]).abs() > LINEARIZATION_SHIFT * l.point[2]
+                    || (rut_depth - l.rut_depth_m).abs() > LINEARIZATION_SHIFT * l.rut_depth_m
             }
         };
         if stale {
             *cache = Some(Linearization {
                 bulldozing: if self.wt.contact().bulldozing {
-                    -self.wt.forces(sinkage, lam, 1e-9).fy_n
+                    -self.wt.forces_in_rut(sinkage, lam, 1e-9, rut).fy_n
                 } else {
                     0.0
                 },
                 point: [lam, beta, sinkage],
+                rut_depth_m: rut_depth,
                 ..Linearization::default()
             });
         }
@@ -267,7 +277,7 @@ impl Ctx<'_> {
         lin.age += 1;
         let bulldozing = lin.bulldozing;
         let wrench = |h: f64, l: f64, b: f64| -> Vector6<f64> {
-            let f = self.wt.forces(h, l, b);
+            let f = self.wt.forces_in_rut(h, l, b, rut);
             let mut fy = f.fy_n;
             if b != 0.0 && b.abs() < BULLDOZING_RAMP_RAD {
                 fy += bulldozing.copysign(b) * (1.0 - b.abs() / BULLDOZING_RAMP_RAD);
@@ -286,11 +296,13 @@ impl Ctx<'_> {
             && dl_e.abs() <= REUSE_TOLERANCE
             && db_e.abs() <= REUSE_TOLERANCE
             && dh_e.abs() <= REUSE_TOLERANCE * lin.evaluated[2]
+            && (rut_depth - lin.evaluated_rut_depth_m).abs() <= REUSE_TOLERANCE * rut_depth
         {
             lin.w_evaluated + lin.tan_dl * dl_e + lin.tan_db * db_e + lin.dw_dh * dh_e
         } else {
             let w = wrench(sinkage, lam, beta);
             lin.evaluated = [lam, beta, sinkage];
+            lin.evaluated_rut_depth_m = rut_depth;
             lin.w_evaluated = w;
             w
         };

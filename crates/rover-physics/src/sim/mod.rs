@@ -23,6 +23,7 @@ pub mod dynamics;
 pub mod ground;
 pub mod model;
 pub mod rim;
+pub mod rut;
 pub mod scenario;
 pub mod settle;
 pub mod step;
@@ -102,6 +103,8 @@ pub fn simulate(
     let mut contacts: Vec<Contact> = Vec::with_capacity(nw);
     let mut last_loads = vec![0.0; nw];
     let mut lin_cache: Vec<Option<Linearization>> = vec![None; nw];
+    // Rut memory: each wheel but the last of its side leaves a rut that the next one runs in.
+    let mut ruts = rut::Ruts::new(wt, nw);
     let mut motor = vec![0.0; nw];
     // Stall watch: (start of the slow interval, position, rock contact then).
     let mut slow: Option<(f64, [f64; 2], bool)> = None;
@@ -113,7 +116,11 @@ pub fn simulate(
         let kin = tree.kinematics(&q);
         contacts.clear();
         for (i, cache) in lin_cache.iter_mut().enumerate() {
-            contacts.push(ctx.contact(&q, &kin, &v, i, cache)?);
+            let at = q.base_pos + kin.pos[model.wheel_body[i]];
+            let r = ruts.under(i, [at.x, at.y]);
+            let c = ctx.contact(&q, &kin, &v, i, cache, r.as_ref())?;
+            ruts.leave(i, [at.x, at.y], &c.state, r.as_ref());
+            contacts.push(c);
         }
         let m = ChassisMotion::of(&q, &v);
         let proj = sc.path.project(q.base_pos.x, q.base_pos.y);

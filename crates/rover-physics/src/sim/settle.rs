@@ -358,7 +358,7 @@ fn balance_at(ctx: &Ctx, sc: &Scenario, frame: &Frame, q: &Position, v: &DVector
     let kin = model.tree.kinematics(q);
     let mut contacts = Vec::with_capacity(model.wheel_count());
     for i in 0..model.wheel_count() {
-        contacts.push(ctx.contact(q, &kin, v, i, &mut None)?);
+        contacts.push(ctx.contact(q, &kin, v, i, &mut None, None)?);
     }
     let mut sys = StepSystem::from_contacts(model, &contacts);
     let xb = q.base_rot.matrix().column(0).into_owned();
