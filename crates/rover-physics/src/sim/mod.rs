@@ -116,6 +116,10 @@ pub fn simulate(
         let kin = tree.kinematics(&q);
         contacts.clear();
         for (i, cache) in lin_cache.iter_mut().enumerate() {
+            if !ruts.on() {
+                contacts.push(ctx.contact(&q, &kin, &v, i, cache, None)?);
+                continue;
+            }
             let at = q.base_pos + kin.pos[model.wheel_body[i]];
             let r = ruts.under(i, [at.x, at.y]);
             let c = ctx.contact(&q, &kin, &v, i, cache, r.as_ref())?;

@@ -42,10 +42,15 @@ impl<'a> Ruts<'a> {
         }
     }
 
+    /// Whether rut memory is on (otherwise nothing is recorded or looked up).
+    pub(super) fn on(&self) -> bool {
+        self.on
+    }
+
     /// The rut wheel `i` runs in at ground position `at`: the trail point of the wheel ahead
     /// on its side nearest to `at`, if within reach.
     pub(super) fn under(&self, i: usize, at: [f64; 2]) -> Option<Rut> {
-        if !self.on || i % self.per_side == 0 {
+        if i % self.per_side == 0 {
             return None;
         }
         let trail = &self.trails[i - 1];
@@ -65,7 +70,7 @@ impl<'a> Ruts<'a> {
 
     /// Record the rut wheel `i` leaves at `at` with its contact `state`, having run in `rut`.
     pub(super) fn leave(&mut self, i: usize, at: [f64; 2], state: &WheelState, rut: Option<&Rut>) {
-        if !self.on || i % self.per_side == self.per_side - 1 {
+        if i % self.per_side == self.per_side - 1 {
             return;
         }
         let forces = WheelForces {

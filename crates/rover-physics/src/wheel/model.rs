@@ -248,6 +248,13 @@ struct Rule {
 }
 
 impl Rule {
+    /// The (t, w) pairs of a piece on [0, 1] whose integrand is singular at its left end
+    /// (`left`), its right end (`right`), both or neither.
+    #[inline]
+    fn piece(&self, left: bool, right: bool) -> &[(f64, f64)] {
+        &self.maps[usize::from(left) + 2 * usize::from(right)]
+    }
+
     fn new(n: usize) -> Rule {
         let g = GaussLegendre::new(n);
         let pairs = |f: &dyn Fn(f64, f64) -> (f64, f64)| -> Vec<(f64, f64)> {
@@ -679,13 +686,7 @@ impl WheelTerrain {
             if len <= 0.0 {
                 continue;
             }
-            let map = match (sa, sb) {
-                (false, false) => 0,
-                (true, false) => 1,
-                (false, true) => 2,
-                (true, true) => 3,
-            };
-            for &(t, wt) in &self.rule.maps[map] {
+            for &(t, wt) in self.rule.piece(sa, sb) {
                 let th = a + len * t;
                 let (sin_t, cos_t) = th.sin_cos();
                 let sigma_tip = normal_stress_cos(th, cos_t, tip, node.cos_entry, rs, k, n);
@@ -958,13 +959,7 @@ impl WheelTerrain {
             if len <= 0.0 {
                 continue;
             }
-            let map = match (slo, shi) {
-                (false, false) => 0,
-                (true, false) => 1,
-                (false, true) => 2,
-                (true, true) => 3,
-            };
-            for &(t, wt) in &self.rule.maps[map] {
+            for &(t, wt) in self.rule.piece(slo, shi) {
                 let th = lo + len * t;
                 let (sin_t, cos_t) = th.sin_cos();
                 let st = stress(th, &tip, rs, &tip_rut);
