@@ -39,10 +39,11 @@ fn charts(name: &str, args: &[&str]) -> Vec<serde_json::Value> {
     text.lines().map(|l| serde_json::from_str(l).unwrap()).collect()
 }
 
-/// Check every chart; returns (charts, legends) checked.
-fn check(what: &str, charts: &[serde_json::Value]) -> (usize, usize) {
+/// Check every chart; returns (charts, legends, marker labels) checked.
+fn check(what: &str, charts: &[serde_json::Value]) -> (usize, usize, usize) {
     assert!(!charts.is_empty(), "{what}: no chart drawn");
     let mut legends = 0;
+    let mut labelled = 0;
     for c in charts {
         let file = c["file"].as_str().unwrap();
         let size = c["size"].as_array().unwrap();
@@ -64,6 +65,21 @@ fn check(what: &str, charts: &[serde_json::Value]) -> (usize, usize) {
                     panic!("{what}: {file}: the legend {l:?} of `{title}` covers data at {d:?}");
                 }
             }
+            // Marker labels: inside the plot area, clear of each other.
+            let labels: Vec<Rect> = p["labels"]
+                .as_array()
+                .map_or(Vec::new(), |v| v.iter().map(rect).collect());
+            let area = rect(&p["plot_area"]);
+            for (i, l) in labels.iter().enumerate() {
+                assert!(
+                    l[0] >= area[0] && l[1] >= area[1] && l[2] <= area[2] && l[3] <= area[3],
+                    "{what}: {file}: a marker label {l:?} of `{title}` leaves the plot area {area:?}"
+                );
+                if let Some(o) = labels[i + 1..].iter().find(|o| overlap(l, o)) {
+                    panic!("{what}: {file}: marker labels {l:?} and {o:?} of `{title}` overlap");
+                }
+            }
+            labelled += labels.len();
             if kind == "relief" {
                 let a = rect(&p["plot_area"]);
                 let r: Vec<f64> = p["range"]
@@ -81,16 +97,40 @@ fn check(what: &str, charts: &[serde_json::Value]) -> (usize, usize) {
             }
         }
     }
-    (charts.len(), legends)
+    (charts.len(), legends, labelled)
 }
 
 #[test]
 fn legends_cover_no_data_in_the_study_report() {
     let d = scratch_dir("study-out");
     let c = charts("study", &["study", "--quick", "--quiet", "--out", d.to_str().unwrap()]);
-    let (n, legends) = check("study --quick", &c);
+    let (n, legends, labels) = check("study --quick", &c);
     // plots/*.svg and the same charts inline in report.html.
-    assert!(n >= 10 && legends >= 5, "{n} charts, {legends} legends");
+    assert!(
+        n >= 10 && legends >= 5 && labels >= 10,
+        "{n} charts, {legends} legends, {labels} labels"
+    );
+    // The seed formulation's Pareto plot, with the seed's reported points in its second panel.
+    let d = scratch_dir("study-seed-out");
+    let c = charts(
+        "study-seed",
+        &[
+            "study",
+            "--quick",
+            "--quiet",
+            "--formulation",
+            "seed",
+            "--no-compare",
+            "--out",
+            d.to_str().unwrap(),
+        ],
+    );
+    let pareto: Vec<serde_json::Value> = c
+        .into_iter()
+        .filter(|c| c["file"].as_str().unwrap().ends_with("pareto.svg"))
+        .collect();
+    let (_, _, labels) = check("study --formulation seed", &pareto);
+    assert!(labels >= 6, "{labels} labels in the Pareto plot");
 }
 
 #[test]
@@ -169,7 +209,7 @@ fn legends_cover_no_data_in_the_command_line_plots() {
     let (mut total, mut legends) = (0, 0);
     for (what, args) in &runs {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
-        let (n, l) = check(what, &charts(&what.replace(' ', "-"), &args));
+        let (n, l, _) = check(what, &charts(&what.replace(' ', "-"), &args));
         total += n;
         legends += l;
     }

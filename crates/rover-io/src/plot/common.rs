@@ -361,17 +361,106 @@ where
     X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
 {
-    for (k, m) in markers.iter().enumerate().filter(|(_, m)| finite(&m.point)) {
-        let name = m.name.clone();
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let area: PxRect = [xs.start, ys.start, xs.end - 1, ys.end - 1];
+    let shown: Vec<(usize, &super::Marker)> = markers.iter().enumerate().filter(|(_, m)| finite(&m.point)).collect();
+    // The symbols first, so that no label is placed over another marker.
+    let symbols: Vec<PxRect> = shown
+        .iter()
+        .map(|(_, m)| {
+            let (x, y) = chart.backend_coord(&m.point);
+            [x - 8, y - 8, x + 8, y + 8]
+        })
+        .collect();
+    let mut labels: Vec<PxRect> = Vec::new();
+    for (k, m) in &shown {
+        let (x, y) = chart.backend_coord(&m.point);
+        let (w, h) = chart
+            .plotting_area()
+            .estimate_text_size(&m.name, &font(14))
+            .map_or((7 * m.name.chars().count() as u32, 14), |s| s);
+        let (w, h) = (w as i32, h as i32);
+        let offset = label_offset((x, y), (w, h), area, &symbols, &labels);
+        labels.push([x + offset.0, y + offset.1, x + offset.0 + w, y + offset.1 + h]);
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at(m.point)
-                    + Polygon::new(symbol(k), BLACK.filled())
-                    + Text::new(name, (12, -18), font(14)),
+                    + Polygon::new(symbol(*k), BLACK.filled())
+                    + Text::new(m.name.clone(), offset, font(14)),
             ))
             .map_err(pe)?;
     }
+    record_labels(&labels);
     Ok(())
+}
+
+/// Where to put a marker's label of size `size` (px) relative to its symbol at `at`: the
+/// first of right-above, right-below, left-above, left-below, above and below that lies
+/// inside the plot area and covers no other label or marker; failing that, the one that
+/// leaves the least outside, moved inside the area.
+fn label_offset(at: (i32, i32), size: (i32, i32), area: PxRect, symbols: &[PxRect], placed: &[PxRect]) -> (i32, i32) {
+    let (w, h) = size;
+    let candidates = [
+        (12, -h - 6),
+        (12, 6),
+        (-12 - w, -h - 6),
+        (-12 - w, 6),
+        (-w / 2, -h - 12),
+        (-w / 2, 12),
+    ];
+    let bx = |o: (i32, i32)| [at.0 + o.0, at.1 + o.1, at.0 + o.0 + w, at.1 + o.1 + h];
+    let hits = |a: &PxRect, b: &PxRect| a[0] <= b[2] && b[0] <= a[2] && a[1] <= b[3] && b[1] <= a[3];
+    let outside = |r: &PxRect| {
+        (area[0] - r[0]).max(0) + (r[2] - area[2]).max(0) + (area[1] - r[1]).max(0) + (r[3] - area[3]).max(0)
+    };
+    let own = [at.0 - 8, at.1 - 8, at.0 + 8, at.1 + 8];
+    let clash =
+        |r: &PxRect| placed.iter().any(|p| hits(r, p)) || symbols.iter().filter(|s| **s != own).any(|s| hits(r, s));
+    if let Some(o) = candidates.iter().find(|o| {
+        let r = bx(**o);
+        outside(&r) == 0 && !clash(&r)
+    }) {
+        return *o;
+    }
+    let best = candidates
+        .iter()
+        .min_by_key(|o| {
+            let r = bx(**o);
+            (outside(&r), clash(&r))
+        })
+        .copied()
+        .unwrap_or((12, 6));
+    // Moved inside the plot area as far as it goes.
+    let r = bx(best);
+    let dx = (area[0] - r[0]).max(0) - (r[2] - area[2]).max(0);
+    let dy = (area[1] - r[1]).max(0) - (r[3] - area[3]).max(0);
+    (best.0 + dx, best.1 + dy)
+}
+
+/// Tick label text for an axis spanning `range`: as many decimals as the tick spacing
+/// (about a tenth of the span) needs, so that neighbouring ticks never print alike.
+pub fn tick_formatter(range: (f64, f64)) -> impl Fn(&f64) -> String {
+    let span = (range.1 - range.0).abs();
+    let step = if span > 0.0 && span.is_finite() {
+        span / 10.0
+    } else {
+        1.0
+    };
+    let decimals = (-step.log10().floor()).clamp(0.0, 12.0) as usize;
+    let big = range.0.abs().max(range.1.abs());
+    move |v: &f64| {
+        if big >= 1e5 || (big < 1e-4 && big > 0.0) {
+            format!("{v:.1e}")
+        } else {
+            let s = format!("{v:.decimals$}");
+            // No "-0.000".
+            if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+                s.trim_start_matches('-').to_string()
+            } else {
+                s
+            }
+        }
+    }
 }
 
 /// Outline, relative to its centre, of marker symbol number `k`: triangle, square, diamond,
@@ -446,6 +535,11 @@ where
                     .draw_series(run.iter().map(|&p| Circle::new(p, 4, color.filled())))
                     .map_err(pe)?;
             }
+            Style::Rings => {
+                chart
+                    .draw_series(run.iter().map(|&p| Circle::new(p, 6, color.mix(0.8).stroke_width(1))))
+                    .map_err(pe)?;
+            }
         }
         if series.style == Style::LinePoints {
             chart
@@ -469,10 +563,11 @@ pub fn series_boxes<'s>(
     for s in series {
         match s.style {
             Style::Points => points.extend(s.points.iter().map(|&p| (p, 4))),
+            Style::Rings => points.extend(s.points.iter().map(|&p| (p, 6))),
             Style::LinePoints => points.extend(s.points.iter().map(|&p| (p, 3))),
             Style::Line | Style::Dashed => {}
         }
-        if s.style != Style::Points {
+        if !matches!(s.style, Style::Points | Style::Rings) {
             lines.push((s.points.as_slice(), (width as i32 + 1) / 2));
         }
     }
@@ -630,11 +725,16 @@ pub fn draw_legend_strip<DB: DrawingBackend>(
                                 .map_err(pe)?;
                         }
                     }
-                    Style::Points => {}
+                    Style::Points | Style::Rings => {}
                 }
                 if matches!(s, Style::Points | Style::LinePoints) {
                     strip
                         .draw(&Circle::new((x + LEGEND_SWATCH_PX / 2, cy), 4, c.filled()))
+                        .map_err(pe)?;
+                }
+                if s == Style::Rings {
+                    strip
+                        .draw(&Circle::new((x + LEGEND_SWATCH_PX / 2, cy), 6, c.stroke_width(1)))
                         .map_err(pe)?;
                 }
             }
@@ -695,10 +795,20 @@ pub struct PanelLayout {
     pub legend: Option<PxRect>,
     /// Boxes of the drawn data: points, samples along lines (every pixel), bars, images.
     pub data: Vec<PxRect>,
+    /// Boxes of the markers' labels.
+    pub labels: Vec<PxRect>,
 }
 
 thread_local! {
     static RECORD: std::cell::RefCell<Option<Vec<PanelLayout>>> = const { std::cell::RefCell::new(None) };
+    static PENDING_LABELS: std::cell::RefCell<Vec<PxRect>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Keep the label boxes of the panel being drawn for its [`record_panel`].
+fn record_labels(labels: &[PxRect]) {
+    if recording() {
+        PENDING_LABELS.with(|l| l.borrow_mut().extend_from_slice(labels));
+    }
 }
 
 fn recording() -> bool {
@@ -784,6 +894,7 @@ pub fn record_panel<DB: DrawingBackend, X, Y>(
                 range: [x0, x1, y0, y1],
                 legend: None,
                 data,
+                labels: PENDING_LABELS.with(|l| std::mem::take(&mut *l.borrow_mut())),
             };
             // Complete the record the panel's legend opened, if any.
             match v.last_mut() {
@@ -826,6 +937,7 @@ fn dump_layout(file: &Path, size: (u32, u32), panels: &[PanelLayout]) {
                 "range": p.range,
                 "legend": p.legend,
                 "data": p.data,
+                "labels": p.labels,
             })
         })
         .collect();

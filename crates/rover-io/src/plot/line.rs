@@ -60,6 +60,8 @@ impl LineChart {
             .configure_mesh()
             .x_desc(&self.x_label)
             .y_desc(&self.y_label)
+            .x_label_formatter(&common::tick_formatter(xr))
+            .y_label_formatter(&common::tick_formatter(yr))
             .label_style(font(13))
             .axis_desc_style(font(15))
             .light_line_style(BLACK.mix(0.05))

@@ -66,6 +66,9 @@ pub enum Style {
     Points,
     /// A solid line and a circle at each point.
     LinePoints,
+    /// One hollow ring per point, larger than [`Style::Points`]: a background population
+    /// whose points a filled series drawn over it leaves visible.
+    Rings,
 }
 
 /// One named set of `(x, y)` points. Its colour is the palette colour of its position in the

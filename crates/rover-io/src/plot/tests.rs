@@ -538,3 +538,43 @@ fn png_text_keeps_the_left_side_bearing_of_colons() {
     let (gap1, gap2) = (runs[ink[0] + 1].1, runs[ink[1] + 1].1);
     assert!(gap1.abs_diff(gap2) <= 1, "gaps beside the colon: {gap1} and {gap2} px");
 }
+
+#[test]
+fn regression_a_marker_label_at_the_right_edge_stays_inside_the_plot() {
+    // The seed's reported point lay at the right edge of the Pareto plot and its label was
+    // cut off by the image border.
+    let c = LineChart::new("front", "x", "y")
+        .with_series(Series::new("front", vec![(0.0, 0.0), (1.0, 1.0)], Style::Points))
+        .with_marker(Marker::new("a rather long marker label at the edge", (1.0, 1.0)))
+        .with_marker(Marker::new("another long label close to it", (0.98, 0.97)));
+    let (svg, panels) = common::with_recording(|| c.to_svg());
+    svg.unwrap();
+    let p = &panels[0];
+    assert_eq!(p.labels.len(), 2);
+    let a = p.plot_area;
+    for l in &p.labels {
+        assert!(
+            l[0] >= a[0] && l[1] >= a[1] && l[2] <= a[2] && l[3] <= a[3],
+            "label {l:?} outside {a:?}"
+        );
+    }
+    let (l, m) = (p.labels[0], p.labels[1]);
+    assert!(
+        l[2] < m[0] || m[2] < l[0] || l[3] < m[1] || m[3] < l[1],
+        "labels {l:?} and {m:?} overlap"
+    );
+}
+
+#[test]
+fn regression_tick_labels_of_a_tiny_span_are_not_all_zero() {
+    // The trajectory panels printed "-0.0 … 0.0" along a cross-track axis of ±0.3 µm in mm.
+    let f = common::tick_formatter((-3e-4, 3e-4));
+    let ticks: Vec<String> = [-3e-4, -1.5e-4, 0.0, 1.5e-4, 3e-4].iter().map(&f).collect();
+    let mut unique = ticks.clone();
+    unique.dedup();
+    assert_eq!(unique.len(), ticks.len(), "{ticks:?}");
+    assert_eq!(f(&0.0), "0.00000");
+    let g = common::tick_formatter((0.0, 30.0));
+    assert_eq!((g(&0.0), g(&25.0)), ("0".to_string(), "25".to_string()));
+    assert_eq!(common::tick_formatter((-0.5, 0.5))(&-0.0), "0.0", "no negative zero");
+}
