@@ -600,8 +600,8 @@ impl Study {
 /// `given` when a finished run is handed in; writes the outputs and returns the summary.
 fn run_study(inner: &Inner, out: &Path, given: Option<Nsga2State>, threads: usize) -> PyResult<serde_json::Value> {
     let spec = inner.spec();
-    std::fs::create_dir_all(out)
-        .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("output directory {}: {e}", out.display())))?;
+    // One run per output directory, as `rover-mdo study`: held until the outputs are written.
+    let run_dir = rover_io::run::RunDir::acquire(out).map_err(errors::io)?;
     let mut timings = Vec::new();
     let t_all = Instant::now();
     let t = Instant::now();
@@ -695,11 +695,13 @@ fn run_study(inner: &Inner, out: &Path, given: Option<Nsga2State>, threads: usiz
         testbed,
         timings_s: timings,
         threads,
-        run_id: rover_io::run::new_run_id(),
+        run_id: run_dir.run_id().to_string(),
         other: None,
         seed_wheels: Vec::new(),
+        command: rover_io::study::StudyCommand::Study,
     };
     write_outputs(out, &outputs, opt_wall).map_err(errors::io)?;
+    drop(run_dir);
     Ok(summary_json(&outputs))
 }
 

@@ -53,7 +53,7 @@ pub struct Measured {
 /// One of the seed's testbed wheels.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TestbedWheel {
-    /// Name used in tables: `initial`, `optimal`, `rover-1`.
+    /// Name used in tables: `initial`, `seed optimal` (the seed's reported optimum), `rover-1`.
     pub name: &'static str,
     /// Rim radius \[m\].
     pub radius_m: f64,
@@ -88,7 +88,7 @@ pub const SEED_TESTBED: [TestbedWheel; 3] = [
         },
     },
     TestbedWheel {
-        name: "optimal",
+        name: "seed optimal",
         radius_m: 0.06,
         width_m: 0.10,
         load_n: 48.0,

@@ -44,6 +44,11 @@ pub struct StudyArgs {
     /// Skip the other formulation's optimization and the seed's wheels under both.
     #[arg(long)]
     pub no_compare: bool,
+    /// Remove the outputs another command left in the output directory (those its
+    /// `manifest.json` lists) instead of refusing it: `sensitivity` and `optimize` refuse a
+    /// directory holding another command's outputs, which they would not rewrite.
+    #[arg(long)]
+    pub replace: bool,
 }
 
 /// `rover-mdo study`.
@@ -65,6 +70,17 @@ pub enum Stages {
     Sensitivity,
     /// The optimization.
     Optimize,
+}
+
+impl Stages {
+    /// The command these stages are, as the output directory's manifest records it.
+    pub fn command(self) -> rover_io::study::StudyCommand {
+        match self {
+            Stages::All => rover_io::study::StudyCommand::Study,
+            Stages::Sensitivity => rover_io::study::StudyCommand::Sensitivity,
+            Stages::Optimize => rover_io::study::StudyCommand::Optimize,
+        }
+    }
 }
 
 fn load(a: &StudyArgs) -> Result<LoadedStudy> {
@@ -244,6 +260,11 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
     // One run per output directory: the lock is held until the outputs are written.
     let run_dir = rover_io::run::RunDir::acquire(out)?;
     let run_id = run_dir.run_id().to_string();
+    // Never two runs' outputs in one directory: refuse (or, with --replace, clear) the
+    // outputs of a run this one would not rewrite, before any work.
+    for p in rover_io::study::outdir::prepare(out, stages.command(), a.replace)? {
+        tracing::info!(removed = %p.display(), "--replace: removed the previous run's output");
+    }
     let stamp = fingerprint::stamp(spec, &run_id);
     let pool = super::pool(a.threads)?;
     let threads = pool.current_num_threads();
@@ -361,6 +382,7 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
             run_id: run_id.clone(),
             other,
             seed_wheels,
+            command: stages.command(),
         })
     })?;
     let mut outputs = outputs;
@@ -383,7 +405,7 @@ fn print_summary(o: &StudyOutputs, out: &Path) {
     println!("  formulation {}", o.spec.formulation.name());
     let line = |name: &str, r: f64, b: f64, m: &rover_design::study::DesignMetrics| {
         println!(
-            "  {name:<10} r {:6.4} m  b {:6.4} m  b/(2r) {:5.3}  tractive coefficient {:7.4}  capability {:7.4}  power margin {:8.3} W  mobility mass {:6.3} kg",
+            "  {name:<10}  r {:6.4} m  b {:6.4} m  b/(2r) {:5.3}  tractive coefficient {:7.4}  capability {:7.4}  power margin {:8.3} W  mobility mass {:6.3} kg",
             r,
             b,
             b / (2.0 * r),
@@ -408,7 +430,7 @@ fn print_summary(o: &StudyOutputs, out: &Path) {
         && let Some(c) = &r.optimization.chosen
     {
         line(
-            &format!("{} chosen", r.spec.formulation.name()),
+            &format!("chosen under the {} formulation", r.spec.formulation.name()),
             c.radius_m,
             c.width_m,
             &c.metrics,

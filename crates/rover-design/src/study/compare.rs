@@ -90,7 +90,7 @@ pub fn run_scenarios(spec: &StudySpec, chosen: Option<&WheelDesign>) -> Result<V
 /// A model's sweep of one testbed wheel.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TestbedCurve {
-    /// Wheel name (`initial`, `optimal`, `rover-1`).
+    /// Wheel name (`initial`, `seed optimal`, `rover-1`).
     pub wheel: String,
     /// `base` or `calibrated`.
     pub model: String,

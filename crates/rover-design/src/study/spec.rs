@@ -366,7 +366,7 @@ impl WheelMass {
 /// A rover of the scenario comparison: the platform with another wheel and mass.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComparedRover {
-    /// Name (`initial`, `optimal`, `rover-1`, `rover-2`).
+    /// Name (`initial`, `chosen`, `rover-1`, `rover-2`).
     pub name: String,
     /// Its wheel; `None` for the study's chosen design.
     pub wheel: Option<WheelDesign>,

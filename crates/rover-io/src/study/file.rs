@@ -312,7 +312,7 @@ fn default_rovers() -> Vec<RoverFile> {
     };
     vec![
         r("initial", Some((0.045, 0.06)), 20.0, ""),
-        r("optimal", None, 20.0, ""),
+        r("chosen", None, 20.0, ""),
         r("rover-1", Some((0.09, 0.11)), 32.6, ""),
         r(
             "rover-2",

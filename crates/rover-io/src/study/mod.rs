@@ -3,10 +3,12 @@
 
 pub mod file;
 pub mod fingerprint;
+pub mod outdir;
 pub mod report;
 
 pub use file::{
     DEFAULT_STUDY, LoadedStudy, StudyFile, default_study, load_study, load_study_as, study_from_text,
     study_from_text_as,
 };
+pub use outdir::StudyCommand;
 pub use report::{StudyOutputs, write_outputs};

@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 /// coefficient, f2 = mean power margin \[W\]).
 pub const SEED_POINTS: [(&str, f64, f64, f64, f64); 2] = [
     ("seed initial", 0.045, 0.06, 0.379, 1.919),
-    ("seed chosen", 0.06, 0.10, 0.476, 1.776),
+    ("seed optimal", 0.06, 0.10, 0.476, 1.776),
 ];
 
 /// Everything a study produced.
@@ -53,6 +53,8 @@ pub struct StudyOutputs {
     pub other: Option<FormulationRun>,
     /// The seed's reported wheels under both formulations.
     pub seed_wheels: Vec<SeedWheel>,
+    /// The command that ran (which stages), recorded in `manifest.json`.
+    pub command: super::StudyCommand,
 }
 
 /// The study under its other formulation, for the side-by-side comparison (quasi-static).
@@ -69,7 +71,7 @@ pub struct FormulationRun {
 /// One of the seed's reported wheels re-evaluated under both formulations.
 #[derive(Debug, Clone)]
 pub struct SeedWheel {
-    /// `seed initial` or `seed chosen`.
+    /// `seed initial` or `seed optimal`.
     pub name: String,
     /// The wheel.
     pub design: WheelDesign,
@@ -255,8 +257,9 @@ fn front_projections(
                 .map(|p| (natural(a, p.f[a]), natural(b, p.f[b])))
                 .collect();
             let front: Vec<(f64, f64)> = opt.front.iter().map(|p| (p.objectives[a], p.objectives[b])).collect();
-            let mut c = LineChart::new(format!("{} against {}", ob.name(), oa.name()), label(oa), label(ob))
-                .with_series(Series::new("final population (feasible)", pop, Style::Points))
+            let short = |o: Objective| human(o.name()).split(" (").next().unwrap_or_default().to_string();
+            let mut c = LineChart::new(format!("{} against {}", short(ob), short(oa)), label(oa), label(ob))
+                .with_series(Series::new("final population (feasible)", pop, Style::Rings))
                 .with_series(Series::new("front", front, Style::Points));
             if let Ok(im) = initial {
                 c = c.with_marker(Marker::new("initial", (im.value(oa), im.value(ob))));
@@ -328,6 +331,8 @@ pub fn summary_json(o: &StudyOutputs) -> Value {
     json!({
         "study": s.name,
         "source": o.source,
+        "command": o.command.name(),
+        "stages": o.command.stages(),
         "seed": s.seed,
         "formulation": s.formulation.name(),
         "optimization_fidelity": s.optimization_fidelity.name(),
@@ -613,26 +618,37 @@ pub fn figures(o: &StudyOutputs) -> Vec<(&'static str, AnyChart)> {
                 .map(|m| (-m.f[ti], -m.f[pi]))
                 .collect();
             let front: Vec<(f64, f64)> = opt.front.iter().map(|p| (p.objectives[ti], p.objectives[pi])).collect();
-            let mut c = LineChart::new(
+            // The front on its own scale; beside it, the same with the seed's reported points,
+            // which lie far from it.
+            let panel = |title: &str, with_seed: bool| {
+                let mut c = LineChart::new(title, "mean tractive coefficient (-)", "mean power margin (W)")
+                    .with_series(Series::new("final population (feasible)", pop.clone(), Style::Rings))
+                    .with_series(Series::new("Pareto front", front.clone(), Style::LinePoints));
+                if let Ok(m) = &o.initial {
+                    c = c.with_marker(Marker::new("initial", (m.tractive_coefficient(), m.power_margin_w())));
+                }
+                if let Some(ch) = &opt.chosen {
+                    c = c.with_marker(Marker::new(
+                        "chosen",
+                        (ch.metrics.tractive_coefficient(), ch.metrics.power_margin_w()),
+                    ));
+                }
+                if with_seed {
+                    for p in SEED_POINTS {
+                        c = c.with_marker(Marker::new(format!("{} (reported)", p.0), (p.3, p.4)));
+                    }
+                }
+                c
+            };
+            let f = Figure::new(
                 "Pareto front: mean tractive coefficient against mean power margin",
-                "mean tractive coefficient (-)",
-                "mean power margin (W)",
-            )
-            .with_series(Series::new("final population (feasible)", pop, Style::Points))
-            .with_series(Series::new("Pareto front", front, Style::LinePoints));
-            if let Ok(m) = &o.initial {
-                c = c.with_marker(Marker::new("initial", (m.tractive_coefficient(), m.power_margin_w())));
-            }
-            if let Some(ch) = &opt.chosen {
-                c = c.with_marker(Marker::new(
-                    "chosen",
-                    (ch.metrics.tractive_coefficient(), ch.metrics.power_margin_w()),
-                ));
-            }
-            for p in SEED_POINTS {
-                c = c.with_marker(Marker::new(p.0, (p.3, p.4)));
-            }
-            out.push(("pareto", AnyChart::Line(c)));
+                2,
+                vec![
+                    panel("the front on its own scale", false),
+                    panel("in context: with the seed's reported points", true),
+                ],
+            );
+            out.push(("pareto", AnyChart::Figure(f)));
         }
     }
 
@@ -726,24 +742,40 @@ pub fn figures(o: &StudyOutputs) -> Vec<(&'static str, AnyChart)> {
                 s.power_margin_w
             })),
         ));
+        // Cross-track error against the distance driven, in mm or µm as the errors are.
+        let largest = o
+            .scenarios
+            .iter()
+            .flat_map(|r| r.cross_track_m.iter().map(|e| e.1.abs()))
+            .filter(|v| v.is_finite())
+            .fold(0.0_f64, f64::max);
+        let (scale, unit) = if largest < 1e-3 { (1e6, "µm") } else { (1e3, "mm") };
         let panels: Vec<LineChart> = scen
             .iter()
             .map(|sc| {
                 let mut c = LineChart::new(
-                    format!("Trajectory: {sc} (seed Figs. 14, 16, 17)"),
-                    "cross-track error (mm)",
-                    "along-track distance (m)",
+                    format!("Path following: {sc} (seed Figs. 14, 16, 17)"),
+                    "distance from the start (m)",
+                    format!("cross-track error ({unit})"),
                 );
+                let (mut lo, mut hi) = (-0.5_f64, 0.5_f64);
                 for r in o.scenarios.iter().filter(|r| &r.scenario == sc) {
-                    // Along-track (from the start) against cross-track, from the time series.
                     let pts: Vec<(f64, f64)> = r
                         .track_m
                         .iter()
                         .zip(&r.cross_track_m)
-                        .map(|(p, e)| (e.1 * 1e3, p.0.hypot(p.1)))
+                        .map(|(p, e)| (p.0.hypot(p.1), e.1 * scale))
                         .collect();
+                    for p in pts.iter().filter(|p| p.1.is_finite()) {
+                        lo = lo.min(p.1);
+                        hi = hi.max(p.1);
+                    }
                     c = c.with_series(Series::new(r.rover.clone(), pts, Style::Line));
                 }
+                // Errors far below the unit are drawn as the flat line they are, not as
+                // magnified noise: the axis spans at least one unit.
+                let pad = 0.05 * (hi - lo);
+                c.y_range = Some((lo - pad, hi + pad));
                 c
             })
             .collect();
@@ -815,7 +847,7 @@ fn esc(s: &str) -> String {
 fn html_table(t: &Table) -> String {
     let mut s = String::from("<table><thead><tr>");
     for c in t.columns() {
-        s.push_str(&format!("<th>{}</th>", esc(c)));
+        s.push_str(&format!("<th>{}</th>", esc(&human(c))));
     }
     s.push_str("</tr></thead><tbody>");
     for r in t.rows() {
@@ -827,7 +859,11 @@ fn html_table(t: &Table) -> String {
                 Cell::Text(x) => esc(x),
                 Cell::Empty => "–".into(),
             };
-            s.push_str(&format!("<td>{text}</td>"));
+            let class = match c {
+                Cell::Text(x) if x.parse::<f64>().is_err() => " class=\"t\"",
+                _ => "",
+            };
+            s.push_str(&format!("<td{class}>{text}</td>"));
         }
         s.push_str("</tr>");
     }
@@ -835,12 +871,68 @@ fn html_table(t: &Table) -> String {
     s
 }
 
+/// A table column's name as a reader wants it: words and the unit in brackets
+/// (`power_margin_w` → "power margin (W)"); the CSV files keep the column names.
+pub fn human(col: &str) -> String {
+    const NAMES: [(&str, &str); 22] = [
+        ("dp_per_w", "DP/W (–)"),
+        ("aspect_ratio", "b/(2r) (–)"),
+        ("tractive_coefficient", "tractive coefficient (–)"),
+        ("tractive_coefficient_max", "largest tractive coefficient (–)"),
+        ("tractive_coefficient_mean", "mean tractive coefficient (–)"),
+        ("capability", "capability (–)"),
+        ("std_error", "standard error"),
+        ("mean_abs_elasticity", "mean |elasticity| (–)"),
+        ("sinkage_max_m", "largest sinkage (m)"),
+        ("max_sinkage_m", "largest sinkage (m)"),
+        ("torque_mean_nm", "mean torque (N m)"),
+        ("torque_max_nm", "largest torque (N m)"),
+        ("power_used_mean_w", "mean power used (W)"),
+        ("min_power_margin_w", "smallest power margin (W)"),
+        ("power_margin_w", "mean power margin (W)"),
+        ("mobility_mass_kg", "mobility mass, wheels + drives (kg)"),
+        ("cross_track_max_m", "largest cross-track error (m)"),
+        ("mission_distance_m", "mission distance (m)"),
+        ("wall_s", "wall time (s)"),
+        ("slip", "slip (–)"),
+        ("drawbar_pull_n", "drawbar pull (N)"),
+        ("power_used_w", "power used (W)"),
+    ];
+    if let Some((_, h)) = NAMES.iter().find(|(c, _)| *c == col) {
+        return (*h).to_string();
+    }
+    const UNITS: [(&str, &str); 10] = [
+        ("_m2", "m²"),
+        ("_m_s2", "m/s²"),
+        ("_deg", "°"),
+        ("_nm", "N m"),
+        ("_kg", "kg"),
+        ("_mm", "mm"),
+        ("_w", "W"),
+        ("_n", "N"),
+        ("_s", "s"),
+        ("_m", "m"),
+    ];
+    for (suffix, unit) in UNITS {
+        if let Some(base) = col.strip_suffix(suffix)
+            && !base.is_empty()
+        {
+            return format!("{} ({unit})", base.replace('_', " "));
+        }
+    }
+    col.replace('_', " ")
+}
+
 fn fmt_num(v: f64) -> String {
     let a = v.abs();
     if v == 0.0 {
         "0".into()
     } else if !(1e-3..1e5).contains(&a) {
-        format!("{v:.3e}")
+        format!("{v:.2e}")
+    } else if a >= 1e3 {
+        format!("{v:.0}")
+    } else if a >= 100.0 {
+        format!("{v:.2}")
     } else {
         format!("{v:.4}")
     }
@@ -849,8 +941,188 @@ fn fmt_num(v: f64) -> String {
 const CSS: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
 table{border-collapse:collapse;margin:1em 0;font-size:.9em;display:block;overflow-x:auto;max-width:100%}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
-th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}.fig svg{max-width:100%;height:auto}\
-.note{background:#fff8e1;border-left:4px solid #e6a700;padding:.5em 1em}.bad{background:#fdecea;border-left:4px solid #c0392b;padding:.5em 1em}";
+th{background:#f3f3f3}td:first-child,th:first-child,td.t{text-align:left}details{margin:1em 0}summary{cursor:pointer}.fig svg{max-width:100%;height:auto}\
+.note{background:#fff8e1;border-left:4px solid #e6a700;padding:.5em 1em}.bad{background:#fdecea;border-left:4px solid #c0392b;padding:.5em 1em}\
+.good{background:#eaf6ec;border-left:4px solid #2e8b57;padding:.5em 1em}";
+
+/// What a section says when its stage was not part of the run.
+fn not_run(o: &StudyOutputs, stage: &str) -> String {
+    if o.command.stages().contains(&stage) {
+        format!(
+            "<p>Switched off in the study file: this run of <code>rover-mdo {}</code> has no {stage}.</p>\n",
+            o.command.name()
+        )
+    } else {
+        format!(
+            "<p>Not part of this run: <code>rover-mdo {}</code> runs {} only.</p>\n",
+            o.command.name(),
+            o.command.stages().join(", ")
+        )
+    }
+}
+
+/// The headline: the chosen design with the rule that chose it, beside the initial design
+/// and the seed's, with the masses; then each design's numbers per driving state.
+fn headline_html(o: &StudyOutputs) -> String {
+    let s = &o.spec;
+    let mut h = String::from("<h2>Result</h2>\n");
+    let opt = o.optimization.as_ref();
+    match opt.map(|x| (&x.chosen, &x.infeasible_report)) {
+        Some((Some(c), _)) => {
+            let on = bounds_hit(s, c);
+            h.push_str(&format!(
+                "<p class=\"good\"><b>Chosen wheel: radius {:.1} mm, width {:.1} mm</b> (b/(2r) {:.3}; wheels {:.3} kg, mobility mass {:.3} kg, rover {:.2} kg). Capability {:.3}, mean power margin {:+.3} W, smallest margin {:+.3} W over the {} driving states.<br>Chosen from the {} designs of the front by the rule <b>{}</b>. It lies {}.</p>\n",
+                c.radius_m * 1e3,
+                c.width_m * 1e3,
+                c.width_m / (2.0 * c.radius_m),
+                c.metrics.wheel_mass_kg,
+                c.metrics.mobility_mass_kg(),
+                c.metrics.rover_mass_kg,
+                c.metrics.capability(),
+                c.metrics.power_margin_w(),
+                c.metrics.min_power_margin_w(),
+                c.metrics.states.len(),
+                opt.map_or(0, |x| x.front.len()),
+                esc(&s.choice.describe()),
+                if on.is_empty() { "inside every bound and constraint".to_string() } else { format!("on: {}", esc(&on.join("; "))) }
+            ));
+        }
+        Some((None, Some(r))) => {
+            h.push_str(&format!("<p class=\"bad\"><b>No feasible design.</b> {}</p>\n", esc(r)));
+        }
+        _ => h.push_str(&not_run(o, "optimization")),
+    }
+    let mut t = Table::new([
+        "wheel",
+        "from",
+        "radius (mm)",
+        "width (mm)",
+        "capability",
+        "power_margin_w",
+        "mobility_mass_kg",
+        "min_power_margin_w",
+        "tractive_coefficient",
+        "aspect_ratio",
+        "wheels_kg",
+        "rover_mass_kg",
+        "peak wheel torque (N m)",
+    ]);
+    let row = |name: &str, by: &str, r: f64, b: f64, m: &DesignMetrics| -> Vec<Cell> {
+        vec![
+            name.into(),
+            by.into(),
+            Cell::Text(format!("{:.1}", r * 1e3)),
+            Cell::Text(format!("{:.1}", b * 1e3)),
+            m.capability().into(),
+            m.power_margin_w().into(),
+            m.mobility_mass_kg().into(),
+            m.min_power_margin_w().into(),
+            m.tractive_coefficient().into(),
+            (b / (2.0 * r)).into(),
+            m.wheel_mass_kg.into(),
+            m.rover_mass_kg.into(),
+            m.peak_torque_nm().into(),
+        ]
+    };
+    let by = "this study";
+    match &o.initial {
+        Ok(m) => t.push(row("initial", by, s.initial.radius_m, s.initial.width_m, m)),
+        Err(f) => {
+            let mut r: Vec<Cell> = vec![
+                "initial".into(),
+                by.into(),
+                Cell::Text(format!("{:.1}", s.initial.radius_m * 1e3)),
+                Cell::Text(format!("{:.1}", s.initial.width_m * 1e3)),
+            ];
+            r.push(format!("infeasible in {}: {}", f.state, f.error).into());
+            r.extend((0..8).map(|_| Cell::Empty));
+            t.push(r);
+        }
+    }
+    if let Some(c) = opt.and_then(|x| x.chosen.as_ref()) {
+        t.push(row("chosen", by, c.radius_m, c.width_m, &c.metrics));
+    }
+    for w in o.seed_wheels.iter().filter(|w| w.name == "seed optimal") {
+        if let Some((_, Ok(m))) = w.by_formulation.iter().find(|(f, _)| *f == s.formulation) {
+            t.push(row(
+                &w.name,
+                "this study, quasi-static",
+                w.design.radius_m,
+                w.design.width_m,
+                m,
+            ));
+        }
+    }
+    for p in SEED_POINTS {
+        let mut r: Vec<Cell> = vec![
+            p.0.into(),
+            "the seed's paper".into(),
+            Cell::Text(format!("{:.1}", p.1 * 1e3)),
+            Cell::Text(format!("{:.1}", p.2 * 1e3)),
+            Cell::Empty,
+            p.4.into(),
+            Cell::Empty,
+            Cell::Empty,
+            p.3.into(),
+            (p.2 / (2.0 * p.1)).into(),
+        ];
+        r.extend((0..3).map(|_| Cell::Empty));
+        t.push(r);
+    }
+    h.push_str(&html_table(&t));
+    h.push_str("<p>Capability: the drawbar-pull coefficient at slip 0.2 net of the slope, (ΣFx(0.2) − m g sin θ)/ΣFz. Tractive coefficient: ΣFx/ΣFz at slip 0.2. Power margin: power obtained − (avionics + drive power) per state. Mobility mass: the four wheels and their drives. Every number is under the <b>{}</b> formulation except the seed's reported ones. <i>seed optimal</i> is the wheel the seed reports as its optimum (r 0.06 m, b 0.10 m); <i>chosen</i> is this study's.</p>\n".replace("{}", s.formulation.name()).as_str());
+    // Per state, initial and chosen.
+    let mut designs: Vec<(&str, &DesignMetrics)> = Vec::new();
+    if let Ok(m) = &o.initial {
+        designs.push(("initial", m));
+    }
+    if let Some(c) = opt.and_then(|x| x.chosen.as_ref()) {
+        designs.push(("chosen", &c.metrics));
+    }
+    if !designs.is_empty() {
+        h.push_str("<h3>Per driving state</h3>\n");
+        let mut t = Table::new([
+            "state",
+            "wheel",
+            "slip",
+            "slip angle (°)",
+            "largest sinkage (mm)",
+            "mean torque (N m)",
+            "drive_power_w",
+            "power_used_w",
+            "power_obtained_w",
+            "power margin (W)",
+            "drive fraction (–)",
+            "distance",
+            "capability",
+            "tractive_coefficient",
+        ]);
+        for (k, st) in s.states.iter().enumerate() {
+            for (name, m) in &designs {
+                if let Some(x) = m.states.get(k) {
+                    t.push(vec![
+                        st.name.as_str().into(),
+                        (*name).into(),
+                        x.slip.into(),
+                        x.slip_angle_rad.to_degrees().into(),
+                        (x.max_sinkage_m * 1e3).into(),
+                        x.mean_torque_nm.into(),
+                        x.drive_power_w.into(),
+                        x.power_used_w.into(),
+                        x.power_obtained_w.into(),
+                        x.power_margin_w.into(),
+                        x.drive_fraction.into(),
+                        x.distance_limit.into(),
+                        x.capability.into(),
+                        x.tractive_coefficient.into(),
+                    ]);
+                }
+            }
+        }
+        h.push_str(&html_table(&t));
+    }
+    h
+}
 
 /// `report.html`: self-contained, with every plot as inline SVG.
 pub fn report_html(o: &StudyOutputs) -> Result<String> {
@@ -876,67 +1148,16 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>{}</title><style>{CSS}</style></head><body>\n",
         esc(&s.name)
     ));
-    h.push_str(&format!("<h1>{}</h1>\n<p>Study file: <code>{}</code>. Seed {}, {} worker thread(s). Soil {}. <b>{}</b> formulation, optimization at <b>{}</b> fidelity. Run <code>{}</code>.</p>\n",
-        esc(&s.name), esc(&o.source), s.seed, o.threads, esc(&s.soil_name), s.formulation.name(), s.optimization_fidelity.name(), esc(&o.run_id)));
+    h.push_str(&format!("<h1>{}</h1>\n<p>Study file: <code>{}</code>. Seed {}, {} worker thread(s). Soil {}. <b>{}</b> formulation, optimization at <b>{}</b> fidelity. Run <code>{}</code> of <code>rover-mdo {}</code>: {}.</p>\n",
+        esc(&s.name), esc(&o.source), s.seed, o.threads, esc(&s.soil_name), s.formulation.name(), s.optimization_fidelity.name(), esc(&o.run_id), o.command.name(), o.command.stages().join(", ")));
 
-    // Headline.
-    h.push_str("<h2>Result</h2>\n");
-    let mut t = Table::new([
-        "design",
-        "radius_m",
-        "width_m",
-        "b/(2r)",
-        "tractive_coefficient",
-        "power_margin_w",
-        "capability",
-        "mobility_mass_kg",
-    ]);
-    if let Ok(m) = &o.initial {
-        t.push(vec![
-            "initial (this model)".into(),
-            s.initial.radius_m.into(),
-            s.initial.width_m.into(),
-            s.initial.aspect_ratio().into(),
-            m.tractive_coefficient().into(),
-            m.power_margin_w().into(),
-            m.capability().into(),
-            m.mobility_mass_kg().into(),
-        ]);
-    }
-    if let Some(c) = o.optimization.as_ref().and_then(|x| x.chosen.as_ref()) {
-        t.push(vec![
-            "chosen (this model)".into(),
-            c.radius_m.into(),
-            c.width_m.into(),
-            (c.width_m / (2.0 * c.radius_m)).into(),
-            c.metrics.tractive_coefficient().into(),
-            c.metrics.power_margin_w().into(),
-            c.metrics.capability().into(),
-            c.metrics.mobility_mass_kg().into(),
-        ]);
-    }
-    for p in SEED_POINTS {
-        t.push(vec![
-            format!("{} (reported)", p.0).into(),
-            p.1.into(),
-            p.2.into(),
-            (p.2 / (2.0 * p.1)).into(),
-            p.3.into(),
-            p.4.into(),
-            Cell::Empty,
-            Cell::Empty,
-        ]);
-    }
-    h.push_str(&html_table(&t));
-    if let Some(r) = o.optimization.as_ref().and_then(|x| x.infeasible_report.as_ref()) {
-        h.push_str(&format!("<p class=\"bad\"><b>No feasible design.</b> {}</p>\n", esc(r)));
-    }
+    h.push_str(&headline_html(o));
     h.push_str(
         "<p class=\"note\">Why the numbers differ from the seed's: with the seed's stated 0.1 m² panel at η 0.27 the mean power \
         over the daylight at 44° N is about 17 W; the seed gives no avionics power, and 14 W is the value its +1.919 W margin of \
         the initial wheel implies (17.05 W − 1.07 W of motor power − 1.919 W). The seed's rover, panel and driving states (its \
         Figs. 7 and 9) are not in its text, and these are our assumptions (below). The tractive coefficients depend on the \
-        soil reading of Table 1 and on the contact model (docs/model.md §2–§3); the seed's chosen design lies outside its own b/(2r) band, so it \
+        soil reading of Table 1 and on the contact model (docs/model.md §2–§3); the seed's optimal wheel lies outside its own b/(2r) band, so it \
         can't be on our front.</p>\n",
     );
 
@@ -958,7 +1179,7 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
             h.push_str(&tab("sensitivity_morris.csv"));
         }
     } else {
-        h.push_str("<p>Not run.</p>\n");
+        h.push_str(&not_run(o, "sensitivity"));
     }
 
     h.push_str("<h2>Pareto front</h2>\n");
@@ -978,14 +1199,18 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         h.push_str(&format!("<p>{}</p>\n", esc(&provenance(s))));
         h.push_str(&fig("front_projections"));
         h.push_str(&fig("pareto"));
-        h.push_str(&tab("pareto_front.csv"));
+        h.push_str(&format!(
+            "<details><summary>The front's {} designs (pareto_front.csv)</summary>\n{}</details>\n",
+            opt.front.len(),
+            tab("pareto_front.csv")
+        ));
     } else {
-        h.push_str("<p>Not run.</p>\n");
+        h.push_str(&not_run(o, "optimization"));
     }
 
     h.push_str("<h2>Scenarios</h2>\n");
     if o.scenarios.is_empty() {
-        h.push_str("<p>Not run.</p>\n");
+        h.push_str(&not_run(o, "scenarios"));
     } else {
         h.push_str(&format!(
             "<p>The multibody simulator, {} s of rover time per run at dt {} s, slip 0.2 at 0.05 m/s (seed §5.1).</p>\n",
@@ -1017,7 +1242,7 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
         h.push_str(&fig("testbed"));
         if let Some(cal) = &tb.calibration {
             h.push_str("<h3>Calibration: error before and after</h3>\n");
-            h.push_str(&tab("calibration_errors.csv"));
+            h.push_str(&calibration_errors_html(cal));
             let mut t = Table::new(["parameter", "value", "std_error"]);
             for p in &cal.fit.params {
                 t.push(vec![p.name.as_str().into(), p.value.into(), p.std_error.into()]);
@@ -1029,7 +1254,7 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
             }
         }
     } else {
-        h.push_str("<p>Not run.</p>\n");
+        h.push_str(&not_run(o, "testbed"));
     }
 
     h.push_str("<h2>Assumptions</h2>\n<ul>\n");
@@ -1102,6 +1327,36 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
     Ok(h)
 }
 
+/// The calibration's errors before and after, each RMSE in its quantity's unit and the
+/// relative errors in per cent (the CSV keeps SI values and fractions).
+fn calibration_errors_html(cal: &CalibrationReport) -> String {
+    let mut t = Table::new([
+        "quantity",
+        "points",
+        "RMSE before",
+        "RMSE after",
+        "mean relative error before (%)",
+        "mean relative error after (%)",
+    ]);
+    for (b, a) in cal.before.iter().zip(&cal.after) {
+        let (scale, unit) = match b.quantity.unit() {
+            "m" => (1e3, "mm"),
+            u => (1.0, u),
+        };
+        let name = b.quantity.name();
+        let name = name.rsplit_once('_').map_or(name, |x| x.0).replace('_', " ");
+        t.push(vec![
+            name.into(),
+            b.points.into(),
+            format!("{} {unit}", fmt_num(b.rmse * scale)).into(),
+            format!("{} {unit}", fmt_num(a.rmse * scale)).into(),
+            (b.mean_relative_error * 100.0).into(),
+            (a.mean_relative_error * 100.0).into(),
+        ]);
+    }
+    html_table(&t)
+}
+
 fn strip_xml_header(svg: &str) -> &str {
     match svg.find("<svg") {
         Some(i) => &svg[i..],
@@ -1144,6 +1399,8 @@ pub fn write_outputs(dir: &Path, o: &StudyOutputs, optimization_wall_s: f64) -> 
     let p = dir.join("report.html");
     write_file(&p, report_html(o)?.as_bytes())?;
     written.push(p);
+    let m = super::outdir::finish(dir, o.command, &o.run_id, &written)?;
+    written.push(m);
     Ok(written)
 }
 
@@ -1306,7 +1563,7 @@ fn formulations_html(o: &StudyOutputs, fig: &dyn Fn(&str) -> String) -> String {
     }
     h.push_str(&fig("seed_f2_f1"));
     if !o.seed_wheels.is_empty() {
-        h.push_str("<h3>The seed's wheels under both formulations</h3>\n<p>The seed's initial wheel (r 0.045 m, b 0.06 m) and its reported chosen wheel (r 0.06 m, b 0.10 m), each evaluated quasi-statically under both formulations. The distance column says what sets the drive fraction clamp((Pobt − Pavionics)/Pdrive, 0, 1) in the states.</p>\n");
+        h.push_str("<h3>The seed's wheels under both formulations</h3>\n<p>The seed's initial wheel (r 0.045 m, b 0.06 m) and its reported optimal wheel (r 0.06 m, b 0.10 m), each evaluated quasi-statically under both formulations. The distance column says what sets the drive fraction clamp((Pobt − Pavionics)/Pdrive, 0, 1) in the states.</p>\n");
         let mut t = Table::new(METRIC_COLUMNS);
         for w in &o.seed_wheels {
             for (f, m) in &w.by_formulation {
