@@ -98,6 +98,11 @@ pub const POWER_HELP: &str = "Limits (docs/limits.md): panel area ≤ 1e4 m²; b
 per series (days / step) and 5e7 Sun samples per energy map (latitudes × 12 × 29.53 d / step), \
 lat-step ≥ 0.01°, checked before the run.";
 
+/// The limits and budget of `rover-mdo wheel sweep`, for its `--help`.
+pub const WHEEL_SWEEP_HELP: &str = "Limits (docs/limits.md): each of --load-n, --slip and \
+--slip-angle-deg holds at most 1e5 values; budget of a sweep: 1e6 operating points \
+(loads × slips × slip angles), checked before it starts.";
+
 /// The worker-thread limit on this machine: [`MAX_THREADS_PER_CORE`] × its cores.
 pub fn max_threads() -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -104,7 +104,8 @@ pub fn run(a: TestbedArgs) -> Result<()> {
             ]);
         }
     }
-    std::fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
+    // One run per output directory, as the other commands with --out.
+    let _run_dir = rover_io::run::RunDir::acquire(&a.out)?;
     rover_io::error::write_file(&a.out.join("testbed_sweep.csv"), sweep.to_csv().as_bytes())?;
     rover_io::error::write_file(&a.out.join("testbed_comparison.csv"), cmp.to_csv().as_bytes())?;
     rover_io::error::write_file(&a.out.join("testbed_slips.csv"), at_slips.to_csv().as_bytes())?;

@@ -24,6 +24,7 @@ pub struct WheelArgs {
 #[derive(Debug, Subcommand)]
 enum WheelCommand {
     /// Sweep the load equilibrium over slip (and load and slip angle): `--slip 0:0.9:0.05`.
+    #[command(after_help = rover_physics::limits::WHEEL_SWEEP_HELP)]
     Sweep(SweepArgs),
     /// Fit wheel–soil model parameters to single-wheel test data.
     Calibrate(super::calibrate::CalibrateArgs),

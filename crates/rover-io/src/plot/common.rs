@@ -356,6 +356,8 @@ pub fn colorbar<DB: DrawingBackend>(
 pub fn draw_markers<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     markers: &[super::Marker],
+    series: &[super::Series],
+    width: u32,
 ) -> DrawResult
 where
     X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
@@ -372,6 +374,9 @@ where
             [x - 8, y - 8, x + 8, y + 8]
         })
         .collect();
+    // The pixels the series drew, so that a label avoids covering data where it can.
+    let (points, lines) = series_boxes(series, &[], width);
+    let data = data_pixels(chart, &points, &lines, area);
     let mut labels: Vec<PxRect> = Vec::new();
     for (k, m) in &shown {
         let (x, y) = chart.backend_coord(&m.point);
@@ -380,7 +385,7 @@ where
             .estimate_text_size(&m.name, &font(14))
             .map_or((7 * m.name.chars().count() as u32, 14), |s| s);
         let (w, h) = (w as i32, h as i32);
-        let offset = label_offset((x, y), (w, h), area, &symbols, &labels);
+        let offset = label_offset((x, y), (w, h), area, &symbols, &labels, &data);
         labels.push([x + offset.0, y + offset.1, x + offset.0 + w, y + offset.1 + h]);
         chart
             .draw_series(std::iter::once(
@@ -394,11 +399,18 @@ where
     Ok(())
 }
 
-/// Where to put a marker's label of size `size` (px) relative to its symbol at `at`: the
-/// first of right-above, right-below, left-above, left-below, above and below that lies
-/// inside the plot area and covers no other label or marker; failing that, the one that
-/// leaves the least outside, moved inside the area.
-fn label_offset(at: (i32, i32), size: (i32, i32), area: PxRect, symbols: &[PxRect], placed: &[PxRect]) -> (i32, i32) {
+/// Where to put a marker's label of size `size` (px) relative to its symbol at `at`: of
+/// right-above, right-below, left-above, left-below, above and below, the one inside the
+/// plot area that covers no other label or marker and the fewest data pixels (the first
+/// such on a tie); failing that, the one that leaves the least outside, moved inside.
+fn label_offset(
+    at: (i32, i32),
+    size: (i32, i32),
+    area: PxRect,
+    symbols: &[PxRect],
+    placed: &[PxRect],
+    data: &[PxRect],
+) -> (i32, i32) {
     let (w, h) = size;
     let candidates = [
         (12, -h - 6),
@@ -416,10 +428,15 @@ fn label_offset(at: (i32, i32), size: (i32, i32), area: PxRect, symbols: &[PxRec
     let own = [at.0 - 8, at.1 - 8, at.0 + 8, at.1 + 8];
     let clash =
         |r: &PxRect| placed.iter().any(|p| hits(r, p)) || symbols.iter().filter(|s| **s != own).any(|s| hits(r, s));
-    if let Some(o) = candidates.iter().find(|o| {
-        let r = bx(**o);
-        outside(&r) == 0 && !clash(&r)
-    }) {
+    let covered = |r: &PxRect| data.iter().filter(|d| hits(r, d)).count();
+    if let Some(o) = candidates
+        .iter()
+        .filter(|o| {
+            let r = bx(**o);
+            outside(&r) == 0 && !clash(&r)
+        })
+        .min_by_key(|o| covered(&bx(**o)))
+    {
         return *o;
     }
     let best = candidates
@@ -846,6 +863,58 @@ pub fn record_panel<DB: DrawingBackend, X, Y>(
     }
     let (xs, ys) = chart.plotting_area().get_pixel_range();
     let area = [xs.start, ys.start, xs.end - 1, ys.end - 1];
+    let mut data = data_pixels(chart, points, lines, area);
+    let clip = |r: PxRect| -> Option<PxRect> {
+        let c = [
+            r[0].max(area[0]),
+            r[1].max(area[1]),
+            r[2].min(area[2]),
+            r[3].min(area[3]),
+        ];
+        (c[0] <= c[2] && c[1] <= c[3]).then_some(c)
+    };
+    let px = |p: &(f64, f64)| chart.backend_coord(p);
+    for (a, b) in rects {
+        let (p, q) = (px(a), px(b));
+        data.extend(clip([p.0.min(q.0), p.1.min(q.1), p.0.max(q.0), p.1.max(q.1)]));
+    }
+    let (xr, yr) = (chart.x_range(), chart.y_range());
+    let (x0, x1, y0, y1) = (xr.start, xr.end, yr.start, yr.end);
+    RECORD.with(|r| {
+        if let Some(v) = r.borrow_mut().as_mut() {
+            let panel = PanelLayout {
+                kind,
+                title: title.to_string(),
+                plot_area: area,
+                range: [x0, x1, y0, y1],
+                legend: None,
+                data,
+                labels: PENDING_LABELS.with(|l| std::mem::take(&mut *l.borrow_mut())),
+            };
+            // Complete the record the panel's legend opened, if any.
+            match v.last_mut() {
+                Some(last) if last.kind.is_empty() => {
+                    let legend = last.legend;
+                    *last = PanelLayout { legend, ..panel };
+                }
+                _ => v.push(panel),
+            }
+        }
+    });
+}
+
+/// Pixel boxes of drawn points (each with its half-size) and of every pixel along drawn
+/// lines, clipped to the plot area `area`.
+fn data_pixels<DB: DrawingBackend, X, Y>(
+    chart: &ChartContext<'_, DB, Cartesian2d<X, Y>>,
+    points: &[PointBox],
+    lines: &[LineBox<'_>],
+    area: PxRect,
+) -> Vec<PxRect>
+where
+    X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+    Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
+{
     let clip = |r: PxRect| -> Option<PxRect> {
         let c = [
             r[0].max(area[0]),
@@ -879,33 +948,7 @@ pub fn record_panel<DB: DrawingBackend, X, Y>(
             }
         }
     }
-    for (a, b) in rects {
-        let (p, q) = (px(a), px(b));
-        data.extend(clip([p.0.min(q.0), p.1.min(q.1), p.0.max(q.0), p.1.max(q.1)]));
-    }
-    let (xr, yr) = (chart.x_range(), chart.y_range());
-    let (x0, x1, y0, y1) = (xr.start, xr.end, yr.start, yr.end);
-    RECORD.with(|r| {
-        if let Some(v) = r.borrow_mut().as_mut() {
-            let panel = PanelLayout {
-                kind,
-                title: title.to_string(),
-                plot_area: area,
-                range: [x0, x1, y0, y1],
-                legend: None,
-                data,
-                labels: PENDING_LABELS.with(|l| std::mem::take(&mut *l.borrow_mut())),
-            };
-            // Complete the record the panel's legend opened, if any.
-            match v.last_mut() {
-                Some(last) if last.kind.is_empty() => {
-                    let legend = last.legend;
-                    *last = PanelLayout { legend, ..panel };
-                }
-                _ => v.push(panel),
-            }
-        }
-    });
+    data
 }
 
 /// Run `f` with layout recording on and return what the charts drawn in it recorded.

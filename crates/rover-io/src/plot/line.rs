@@ -72,7 +72,7 @@ impl LineChart {
         for (i, s) in self.series.iter().enumerate() {
             common::draw_series(&mut chart, s, common::color(i), 2)?;
         }
-        common::draw_markers(&mut chart, &self.markers)?;
+        common::draw_markers(&mut chart, &self.markers, &self.series, 2)?;
         if let Some((strip, layout)) = &legend {
             common::draw_legend_strip(strip, layout, &entries)?;
         }

@@ -260,7 +260,7 @@ impl Draw for ReliefMap {
         for (k, path) in self.paths.iter().enumerate() {
             common::draw_series(&mut chart, path, common::color(k + 1), 3)?;
         }
-        common::draw_markers(&mut chart, &self.markers)?;
+        common::draw_markers(&mut chart, &self.markers, &self.paths, 3)?;
         if let Some((strip, layout)) = &legend {
             common::draw_legend_strip(strip, layout, &entries)?;
         }
