@@ -864,15 +864,7 @@ pub fn record_panel<DB: DrawingBackend, X, Y>(
     let (xs, ys) = chart.plotting_area().get_pixel_range();
     let area = [xs.start, ys.start, xs.end - 1, ys.end - 1];
     let mut data = data_pixels(chart, points, lines, area);
-    let clip = |r: PxRect| -> Option<PxRect> {
-        let c = [
-            r[0].max(area[0]),
-            r[1].max(area[1]),
-            r[2].min(area[2]),
-            r[3].min(area[3]),
-        ];
-        (c[0] <= c[2] && c[1] <= c[3]).then_some(c)
-    };
+    let clip = |r: PxRect| clip_to(area, r);
     let px = |p: &(f64, f64)| chart.backend_coord(p);
     for (a, b) in rects {
         let (p, q) = (px(a), px(b));
@@ -903,6 +895,17 @@ pub fn record_panel<DB: DrawingBackend, X, Y>(
     });
 }
 
+/// The part of `r` inside `area`, if any.
+fn clip_to(area: PxRect, r: PxRect) -> Option<PxRect> {
+    let c = [
+        r[0].max(area[0]),
+        r[1].max(area[1]),
+        r[2].min(area[2]),
+        r[3].min(area[3]),
+    ];
+    (c[0] <= c[2] && c[1] <= c[3]).then_some(c)
+}
+
 /// Pixel boxes of drawn points (each with its half-size) and of every pixel along drawn
 /// lines, clipped to the plot area `area`.
 fn data_pixels<DB: DrawingBackend, X, Y>(
@@ -915,15 +918,7 @@ where
     X: plotters::coord::ranged1d::Ranged<ValueType = f64>,
     Y: plotters::coord::ranged1d::Ranged<ValueType = f64>,
 {
-    let clip = |r: PxRect| -> Option<PxRect> {
-        let c = [
-            r[0].max(area[0]),
-            r[1].max(area[1]),
-            r[2].min(area[2]),
-            r[3].min(area[3]),
-        ];
-        (c[0] <= c[2] && c[1] <= c[3]).then_some(c)
-    };
+    let clip = |r: PxRect| clip_to(area, r);
     let px = |p: &(f64, f64)| chart.backend_coord(p);
     let mut data = Vec::new();
     for (p, half) in points.iter().filter(|(p, _)| finite(p)) {
