@@ -129,6 +129,10 @@ fn legends_cover_no_data_in_the_study_report() {
         .into_iter()
         .filter(|c| c["file"].as_str().unwrap().ends_with("pareto.svg"))
         .collect();
+    assert!(
+        !d.join("plots/front_projections.svg").exists(),
+        "with the seed's two objectives the Pareto plot is the one projection"
+    );
     let (_, _, labels) = check("study --formulation seed", &pareto);
     assert!(labels >= 6, "{labels} labels in the Pareto plot");
 }

@@ -652,7 +652,10 @@ pub fn figures(o: &StudyOutputs) -> Vec<(&'static str, AnyChart)> {
         }
     }
 
+    // The projections, unless the front is the seed's two objectives the Pareto plot shows.
+    let have_pareto = out.iter().any(|(n, _)| *n == "pareto");
     if let Some(opt) = &o.optimization
+        && !have_pareto
         && let Some(f) = front_projections(&o.spec, &o.initial, opt)
     {
         out.push(("front_projections", AnyChart::Figure(f)));
@@ -941,7 +944,7 @@ fn fmt_num(v: f64) -> String {
 const CSS: &str = "body{font-family:sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}\
 h1{font-size:1.6em}h2{border-bottom:1px solid #ccc;padding-bottom:.2em;margin-top:2em}\
 table{border-collapse:collapse;margin:1em 0;font-size:.9em;display:block;overflow-x:auto;max-width:100%}td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}\
-th{background:#f3f3f3}td:first-child,th:first-child,td.t{text-align:left}details{margin:1em 0}summary{cursor:pointer}.fig svg{max-width:100%;height:auto}\
+th{background:#f3f3f3}td:first-child,th:first-child,td.t{text-align:left}details{margin:1em 0}summary{cursor:pointer}.fig svg{max-width:100%;height:auto}.fig.wide{overflow-x:auto}.fig.wide svg{min-width:1050px}\
 .note{background:#fff8e1;border-left:4px solid #e6a700;padding:.5em 1em}.bad{background:#fdecea;border-left:4px solid #c0392b;padding:.5em 1em}\
 .good{background:#eaf6ec;border-left:4px solid #2e8b57;padding:.5em 1em}";
 
@@ -1136,11 +1139,18 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
     };
     let mut figs = std::collections::HashMap::new();
     for (name, chart) in figures(o) {
-        figs.insert(name, chart.to_svg()?);
+        // Figures of several panels keep a readable width and scroll in their box on a
+        // narrow window; single charts scale to the page.
+        let class = if matches!(chart, AnyChart::Figure(_)) {
+            "fig wide"
+        } else {
+            "fig"
+        };
+        figs.insert(name, (class, chart.to_svg()?));
     }
     let fig = |name: &str| {
         figs.get(name)
-            .map(|svg| format!("<div class=\"fig\">{}</div>\n", strip_xml_header(svg)))
+            .map(|(class, svg)| format!("<div class=\"{class}\">{}</div>\n", strip_xml_header(svg)))
             .unwrap_or_default()
     };
     let mut h = String::new();
