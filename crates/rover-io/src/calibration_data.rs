@@ -35,12 +35,7 @@ const EXTRA: [&str; 3] = ["grouser_thickness_m", "sinkage_kind", "group"];
 /// The header and the records of the text, with their lines: for the optional and text
 /// columns that the numeric table reader does not read.
 fn text_columns(text: &str, path: &Path) -> Result<(Vec<String>, Vec<csv::StringRecord>)> {
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+    let mut rdr = crate::csv_table::reader(text);
     let bad = |e: csv::Error| IoError::Data {
         path: path.to_path_buf(),
         line: 1,

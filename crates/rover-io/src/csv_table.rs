@@ -59,6 +59,17 @@ pub struct Row<const N: usize> {
     pub cells: [Option<f64>; N],
 }
 
+/// The reader of the project's input tables: a header line, rows of any length, cells
+/// trimmed, `#` lines comments.
+pub(crate) fn reader(text: &str) -> csv::Reader<&[u8]> {
+    csv::ReaderBuilder::new()
+        .has_headers(true)
+        .flexible(true)
+        .trim(csv::Trim::All)
+        .comment(Some(b'#'))
+        .from_reader(text.as_bytes())
+}
+
 /// Read the named columns of a CSV text. `path` names the file in errors.
 pub fn read_table<const N: usize>(text: &str, path: &Path, columns: [Column; N]) -> Result<Vec<Row<N>>> {
     let data = |line: usize, message: String| IoError::Data {
@@ -66,12 +77,7 @@ pub fn read_table<const N: usize>(text: &str, path: &Path, columns: [Column; N])
         line,
         message,
     };
-    let mut rdr = csv::ReaderBuilder::new()
-        .has_headers(true)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
+    let mut rdr = reader(text);
     // Line numbers from the byte offset (the csv crate's own count skips blank lines); a
     // record's position may fall on blank or comment lines before it, which are skipped.
     let line_at = |byte: u64| {

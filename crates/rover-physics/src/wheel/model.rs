@@ -515,31 +515,7 @@ impl WheelTerrain {
         let tip_share = if self.geom.has_grousers() { mu } else { 1.0 };
         let tip_part = Distribution::new::<RATE>(tip, rs, tip_share * k, true, self.contact.rebound_ratio);
         let tan_beta = slip_angle_rad.tan();
-        let node = NodeTerms {
-            entry: tip.entry,
-            sin_entry: tip_part.sin_entry,
-            cos_entry: tip_part.cos_entry,
-            rs,
-            velocity_ratio: super::slip::velocity_ratio(slip),
-            tan_beta,
-            lateral: tan_beta != 0.0,
-            cohesion_pa: self.soil.cohesion_pa(),
-            tan_phi: self.soil.tan_friction(),
-            kx: self.soil.shear_modulus_x_m(),
-            ky: self.soil.shear_modulus_y_m(),
-            shear: self.contact.shear,
-            bulldozing: self.contact.bulldozing,
-            interface: if self.geom.has_grousers() {
-                None
-            } else {
-                self.contact
-                    .interface
-                    .map(|i| (i.adhesion_pa, i.friction_angle_rad.tan()))
-            },
-            unit_weight: self.unit_weight,
-            d1: self.d1,
-            d2: self.d2,
-        };
+        let node = self.node_terms(tip.entry, (tip_part.sin_entry, tip_part.cos_entry), rs, slip, tan_beta);
         let mut s = Sums::default();
         let has_rate = if reversals.iter().all(Option::is_none) {
             // Without a shear reversal the integrands are linear in σe = μ σt + (1 − μ) σc
@@ -907,32 +883,7 @@ impl WheelTerrain {
         let bp = &mut bp[..nb];
         bp.sort_by(|x, y| x.0.total_cmp(&y.0));
         let tan_beta = slip_angle_rad.tan();
-        let (sin_entry, cos_entry) = tip.entry.sin_cos();
-        let node = NodeTerms {
-            entry: tip.entry,
-            sin_entry,
-            cos_entry,
-            rs,
-            velocity_ratio: super::slip::velocity_ratio(slip),
-            tan_beta,
-            lateral: tan_beta != 0.0,
-            cohesion_pa: self.soil.cohesion_pa(),
-            tan_phi: self.soil.tan_friction(),
-            kx: self.soil.shear_modulus_x_m(),
-            ky: self.soil.shear_modulus_y_m(),
-            shear: self.contact.shear,
-            bulldozing: self.contact.bulldozing,
-            interface: if lugged {
-                None
-            } else {
-                self.contact
-                    .interface
-                    .map(|i| (i.adhesion_pa, i.friction_angle_rad.tan()))
-            },
-            unit_weight: self.unit_weight,
-            d1: self.d1,
-            d2: self.d2,
-        };
+        let node = self.node_terms(tip.entry, tip.entry.sin_cos(), rs, slip, tan_beta);
         // σ of one distribution at θ: the front's local depth at θ, or at the rear's
         // equivalent angle θe (seed eq. 8), shifted to absolute depth.
         let stress = |th: f64, a: &Angles, radius: f64, local: &RutLocal| -> f64 {
@@ -1075,6 +1026,46 @@ struct NodeTerms {
     unit_weight: f64,
     d1: f64,
     d2: f64,
+}
+
+impl WheelTerrain {
+    /// The per-node constants of one force evaluation: the entry angle with its sine and
+    /// cosine, the shear radius, the soil's shear terms and, on a smooth rim, the interface.
+    #[inline]
+    fn node_terms(
+        &self,
+        entry: f64,
+        (sin_entry, cos_entry): (f64, f64),
+        rs: f64,
+        slip: f64,
+        tan_beta: f64,
+    ) -> NodeTerms {
+        NodeTerms {
+            entry,
+            sin_entry,
+            cos_entry,
+            rs,
+            velocity_ratio: super::slip::velocity_ratio(slip),
+            tan_beta,
+            lateral: tan_beta != 0.0,
+            cohesion_pa: self.soil.cohesion_pa(),
+            tan_phi: self.soil.tan_friction(),
+            kx: self.soil.shear_modulus_x_m(),
+            ky: self.soil.shear_modulus_y_m(),
+            shear: self.contact.shear,
+            bulldozing: self.contact.bulldozing,
+            interface: if self.geom.has_grousers() {
+                None
+            } else {
+                self.contact
+                    .interface
+                    .map(|i| (i.adhesion_pa, i.friction_angle_rad.tan()))
+            },
+            unit_weight: self.unit_weight,
+            d1: self.d1,
+            d2: self.d2,
+        }
+    }
 }
 
 impl NodeTerms {
