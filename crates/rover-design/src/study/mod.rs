@@ -10,6 +10,7 @@ pub mod operating;
 pub mod optimize;
 pub mod platform;
 pub mod sensitivity;
+pub mod sensitivity_analysis;
 pub mod spec;
 
 pub use compare::{ScenarioRun, TestbedCurve, TestbedVerification, run_scenarios, verify_testbed};
@@ -19,7 +20,8 @@ pub use evaluate::{EvalContext, Infeasible, OpDesign, OpState, StateEval, WheelS
 pub use operating::{Demand, OperatingPoint, Stall, StateError};
 pub use optimize::{DesignPoint, Optimization, WheelProblem, choose, summarize};
 pub use platform::{DrivingState, Platform, SEED_HEADING_DEG, SEED_SLIP, SEED_SPEED_M_S, SEED_STATES_DEG, WheelDesign};
-pub use sensitivity::{SensParam, SensRange, Sensitivity, SensitivitySettings, analyse};
+pub use sensitivity::{SensParam, SensRange, SensitivitySettings};
+pub use sensitivity_analysis::{Sensitivity, analyse};
 pub use spec::{
     ChoiceRule, ComparedRover, Constraint, Fidelity, Formulation, Objective, ScenarioSpec, SolarSpec, StudySpec,
     SunModel, TestbedSpec, WheelMass,
