@@ -396,3 +396,80 @@ fn operating_point_is_the_default_and_the_report_shows_both_formulations() {
         assert!(html.contains(needle), "report lacks {needle}");
     }
 }
+
+/// `rover-mdo ARGS` run in the directory `dir`.
+fn run_in(dir: &Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_rover-mdo"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run rover-mdo")
+}
+
+#[test]
+fn regression_a_quick_or_other_formulation_run_keeps_the_main_runs_results() {
+    // `study --quick` and `--formulation seed` wrote into the file's `results/`, replacing
+    // the main run's outputs without a word; each now has a folder of its own inside it,
+    // and says where it wrote.
+    let d = scratch_dir("own-folders");
+    std::fs::write(
+        d.join("study.toml"),
+        "[sensitivity]\nenabled = false\n[scenarios]\nenabled = false\n[testbed]\nenabled = false\n\
+         [optimization]\npop_size = 8\nn_gen = 2\n",
+    )
+    .unwrap();
+    for (args, folder) in [
+        (&["--quick"][..], "results/quick"),
+        (&["--formulation", "seed"][..], "results/seed"),
+        (&["--formulation", "seed", "--quick"][..], "results/seed-quick"),
+        (&["--formulation", "operating-point"][..], "results"),
+    ] {
+        let mut all = vec!["study", "study.toml", "--quiet", "--no-compare"];
+        all.extend_from_slice(args);
+        let o = run_in(&d, &all);
+        assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+        assert!(d.join(folder).join("summary.json").is_file(), "{args:?} → {folder}");
+        let out = stdout(&o);
+        assert!(out.contains(&format!("wrote {folder} ")), "{args:?}: {out}");
+    }
+    // The main run's summary is its own, not the quick run's (16 × 4 by then).
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("results/summary.json")).unwrap()).unwrap();
+    assert_eq!(s["formulation"], "operating-point");
+    // `--out` names the folder exactly.
+    let o = run_in(
+        &d,
+        &[
+            "study",
+            "study.toml",
+            "--quiet",
+            "--quick",
+            "--no-compare",
+            "--out",
+            "mine",
+        ],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(d.join("mine/summary.json").is_file());
+}
+
+#[test]
+fn regression_bench_study_reports_each_run_on_stderr() {
+    // `bench study` printed nothing until its medians, minutes later.
+    let d = scratch_dir("bench");
+    let f = study_file(
+        &d,
+        "[optimization]\npop_size = 8\nn_gen = 2\ndynamic_duration_s = 2.0\n",
+    );
+    let o = run(&["bench", "study", f.to_str().unwrap(), "--repeats", "1", "--no-compare"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    for line in [
+        "bench: optimization (quasi-static), run 1/1",
+        "bench: optimization (dynamic), run 1/1",
+        "bench: whole study, run 1/1",
+    ] {
+        assert!(err.contains(line), "{line:?} in {err}");
+    }
+    assert!(stdout(&o).contains("whole study, 1 runs"), "{}", stdout(&o));
+}

@@ -1,32 +1,30 @@
 //! `rover-mdo study`, `rover-mdo sensitivity` and `rover-mdo optimize`: the design study of
 //! seed §4–§5 from a study file (or the embedded default), with progress per stage.
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use rover_design::moo::RunStamp;
-use rover_design::moo::{Control, Nsga2, Nsga2State};
-use rover_design::study::{
-    DesignEvaluator, Fidelity, Formulation, Optimization, StudySpec, WheelProblem, power_curve, run_scenarios,
-    summarize, verify_testbed,
-};
-use rover_io::moo_files::{read_checkpoint_file, write_checkpoint, write_stamped_checkpoint};
-use rover_io::study::fingerprint;
-use rover_io::study::report::{FormulationRun, SEED_POINTS, SeedWheel};
-use rover_io::study::{DEFAULT_STUDY, LoadedStudy, StudyOutputs, load_study_as, write_outputs};
+use rover_design::moo::Nsga2State;
+use rover_design::study::pipeline::{self, InProcess, Stage, StudyHooks};
+use rover_design::study::{DesignEvaluator, Fidelity, StudyOutputs};
+use rover_io::study::{DEFAULT_STUDY, RunOptions, StudySource, run_study};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+pub use rover_design::study::Stages;
 
 /// Flags shared by the study commands.
 #[derive(Debug, Args, Clone)]
 pub struct StudyArgs {
     /// Study file (TOML); the embedded default (the seed's case) when left out.
     pub file: Option<PathBuf>,
-    /// Output directory (overrides the file's `out_dir`).
+    /// Output directory (overrides the file's `out_dir`, and the folder of its own a
+    /// `--quick` run or another `--formulation` gets inside the default `results`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// A fast smoke run: smaller population and fewer generations, coarser sensitivity,
-    /// 60 s scenarios.
+    /// 60 s scenarios. Written into `results/quick` unless `--out` or the file's `out_dir`
+    /// says otherwise.
     #[arg(long)]
     pub quick: bool,
     /// Worker threads (default: all cores). Results do not depend on it.
@@ -38,7 +36,9 @@ pub struct StudyArgs {
     /// No progress bars.
     #[arg(long)]
     pub quiet: bool,
-    /// The formulation of the objectives, replacing the file's `[study] formulation`.
+    /// The formulation of the objectives, replacing the file's `[study] formulation`; a run
+    /// under another one than the file's writes into `results/FORMULATION` unless `--out` or
+    /// the file's `out_dir` says otherwise.
     #[arg(long, value_parser = ["seed", "operating-point"])]
     pub formulation: Option<String>,
     /// Skip the other formulation's optimization and the seed's wheels under both.
@@ -61,343 +61,95 @@ pub struct StudyCmd {
     pub print_default: bool,
 }
 
-/// Which stages to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Stages {
-    /// Everything.
-    All,
-    /// The sensitivity analysis.
-    Sensitivity,
-    /// The optimization.
-    Optimize,
-}
+impl StudyArgs {
+    /// The study these flags name.
+    fn load(&self) -> Result<StudySource> {
+        Ok(StudySource::read(
+            self.file.as_deref(),
+            self.formulation.as_deref(),
+            self.quick,
+        )?)
+    }
 
-impl Stages {
-    /// The command these stages are, as the output directory's manifest records it.
-    pub fn command(self) -> rover_io::study::StudyCommand {
-        match self {
-            Stages::All => rover_io::study::StudyCommand::Study,
-            Stages::Sensitivity => rover_io::study::StudyCommand::Sensitivity,
-            Stages::Optimize => rover_io::study::StudyCommand::Optimize,
+    /// The run these flags ask for.
+    fn options(&self, stages: Stages) -> RunOptions {
+        RunOptions {
+            out: self.out.clone(),
+            resume: self.resume,
+            compare: !self.no_compare,
+            replace: self.replace,
+            ..RunOptions::new(stages)
         }
     }
 }
 
-fn load(a: &StudyArgs) -> Result<LoadedStudy> {
-    let mut s = load_study_as(a.file.as_deref(), a.formulation.as_deref())?;
-    if a.quick {
-        quicken(&mut s.spec);
-    }
-    if let Some(o) = &a.out {
-        s.out_dir = o.clone();
-    }
-    Ok(s)
-}
-
-/// The `--quick` reductions: population 16 × 4 generations, 5-point sweeps with 4 Morris
-/// trajectories, 60 s scenarios and 10 s dynamic evaluations.
-pub fn quicken(spec: &mut StudySpec) {
-    spec.nsga2.pop_size = spec.nsga2.pop_size.min(16);
-    spec.nsga2.n_gen = spec.nsga2.n_gen.min(4);
-    if let Some(se) = &mut spec.sensitivity {
-        se.sweep_points = se.sweep_points.min(5);
-        se.morris_trajectories = se.morris_trajectories.min(4);
-    }
-    spec.scenarios.duration_s = spec.scenarios.duration_s.min(60.0);
-    spec.dynamic_duration_s = spec.dynamic_duration_s.min(10.0);
-}
-
-fn spinner(quiet: bool, msg: &str) -> ProgressBar {
-    if quiet {
-        return ProgressBar::hidden();
-    }
-    let b = ProgressBar::new_spinner();
-    b.set_style(
-        ProgressStyle::with_template("{spinner} {msg} {elapsed}").unwrap_or_else(|_| ProgressStyle::default_spinner()),
-    );
-    b.set_message(msg.to_string());
-    b.enable_steady_tick(std::time::Duration::from_millis(200));
-    b
-}
-
-/// Run the optimization stage, checkpointing every generation into `checkpoint` (stamped
-/// with `stamp`, the run's identity) and, with `resume`, continuing from it when it is of
-/// the same study.
-pub fn optimize(
-    spec: &StudySpec,
-    evaluator: &DesignEvaluator,
-    checkpoint: Option<&Path>,
-    stamp: Option<&RunStamp>,
-    resume: bool,
+/// Progress on the terminal: a spinner per stage, a bar over the optimization's generations.
+struct Bars {
     quiet: bool,
-) -> Result<Optimization> {
-    let problem = WheelProblem::new(spec, evaluator);
-    let algo = Nsga2::new(spec.nsga2.clone()).context("optimization settings")?;
-    let bar = if quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(spec.nsga2.n_gen as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("optimization {bar:30} {pos}/{len} generations {elapsed} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    let mut failure = None;
-    let mut observer = |s: &Nsga2State| {
+    n_gen: usize,
+    bar: Option<ProgressBar>,
+}
+
+impl Bars {
+    fn new(quiet: bool, n_gen: usize) -> Bars {
+        Bars {
+            quiet,
+            n_gen,
+            bar: None,
+        }
+    }
+}
+
+impl StudyHooks for Bars {
+    fn stage_started(&mut self, stage: Stage) {
+        if self.quiet {
+            return;
+        }
+        let b = if stage == Stage::Optimization {
+            let b = ProgressBar::new(self.n_gen as u64);
+            b.set_style(
+                ProgressStyle::with_template("optimization {bar:30} {pos}/{len} generations {elapsed} {msg}")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            b
+        } else {
+            let b = ProgressBar::new_spinner();
+            b.set_style(
+                ProgressStyle::with_template("{spinner} {msg} {elapsed}")
+                    .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+            );
+            b.set_message(stage.label());
+            b.enable_steady_tick(std::time::Duration::from_millis(200));
+            b
+        };
+        self.bar = Some(b);
+    }
+
+    fn stage_finished(&mut self, _stage: Stage, _wall_s: f64) {
+        if let Some(b) = self.bar.take() {
+            b.finish_and_clear();
+        }
+    }
+
+    fn generation(&mut self, s: &Nsga2State) -> rover_design::Result<()> {
         let feasible = s.population.iter().filter(|m| m.is_feasible()).count();
-        bar.set_position(s.generation as u64);
-        bar.set_message(format!("front {}, feasible {feasible}", s.front().len()));
+        if let Some(b) = &self.bar {
+            b.set_position(s.generation as u64);
+            b.set_message(format!("front {}, feasible {feasible}", s.front().len()));
+        }
         tracing::info!(generation = s.generation, feasible, "generation done");
-        let written = match (checkpoint, stamp) {
-            (Some(cp), Some(st)) => write_stamped_checkpoint(cp, s, st),
-            (Some(cp), None) => write_checkpoint(cp, s),
-            (None, _) => Ok(()),
-        };
-        if let Err(e) = written {
-            failure = Some(anyhow::Error::new(e).context("checkpoint"));
-            return Control::Stop;
-        }
-        Control::Continue
-    };
-    let start = match (resume, checkpoint) {
-        (true, Some(cp)) if cp.exists() => {
-            let file = read_checkpoint_file(cp).context("--resume")?;
-            if let Some(new) = stamp {
-                match &file.run {
-                    None => bail!(
-                        "--resume: {} carries no study fingerprint (it is not a study's checkpoint, or an older one); run without --resume",
-                        cp.display()
-                    ),
-                    Some(old) => {
-                        if let Some(why) = fingerprint::difference(old, new) {
-                            bail!(
-                                "--resume: {} is of another study (run {}): {why}",
-                                cp.display(),
-                                rover_io::error::sanitize(&old.run_id, 40)
-                            );
-                        }
-                    }
-                }
-            }
-            let st = file.state;
-            if st.seed != spec.seed || !st.params.same_operators(&spec.nsga2) || st.problem != "wheel-design" {
-                bail!(
-                    "--resume: {} is from another study (seed, operators or problem differ)",
-                    cp.display()
-                );
-            }
-            Some(st)
-        }
-        (true, Some(cp)) => {
-            tracing::warn!(checkpoint = %cp.display(), "--resume: no checkpoint yet; starting the optimization from scratch");
-            None
-        }
-        _ => None,
-    };
-    let state = match start {
-        Some(s) => algo.resume(&problem, s, &mut observer)?,
-        None => algo.run(&problem, spec.seed, &mut observer)?,
-    };
-    bar.finish_and_clear();
-    if let Some(e) = failure {
-        return Err(e);
+        Ok(())
     }
-    Ok(summarize(spec, &problem, state)?)
 }
 
-/// The study under its other formulation (quasi-static, without checkpoints) and the seed's
-/// two reported wheels evaluated under both formulations.
-fn compare_formulations(
-    a: &StudyArgs,
-    spec: &StudySpec,
-    qs: &DesignEvaluator,
-) -> Result<(Option<FormulationRun>, Vec<SeedWheel>)> {
-    let other_name = match spec.formulation {
-        Formulation::Seed => "operating-point",
-        Formulation::OperatingPoint => "seed",
-    };
-    let mut other = load_study_as(a.file.as_deref(), Some(other_name))?;
-    if a.quick {
-        quicken(&mut other.spec);
-    }
-    let ospec = other.spec;
-    let oev = DesignEvaluator::new(&ospec, Fidelity::QuasiStatic)?;
-    let optimization = optimize(&ospec, &oev, None, None, false, true)?;
-    let seed_wheels = SEED_POINTS
-        .iter()
-        .map(|p| {
-            let design = rover_design::study::WheelDesign {
-                radius_m: p.1,
-                width_m: p.2,
-                grousers: spec.initial.grousers,
-            };
-            let mut by = vec![
-                (spec.formulation, qs.evaluate(&design)),
-                (ospec.formulation, oev.evaluate(&design)),
-            ];
-            by.sort_by_key(|(f, _)| f.name());
-            SeedWheel {
-                name: p.0.to_string(),
-                design,
-                by_formulation: by,
-            }
-        })
-        .collect();
-    Ok((
-        Some(FormulationRun {
-            initial: oev.evaluate(&ospec.initial),
-            spec: ospec,
-            optimization,
-        }),
-        seed_wheels,
-    ))
-}
-
-/// Run a study's stages and write its outputs; returns them.
-pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<StudyOutputs> {
-    let spec = &study.spec;
-    let out = &study.out_dir;
-    // One run per output directory: the lock is held until the outputs are written.
-    let run_dir = rover_io::run::RunDir::acquire(out)?;
-    let run_id = run_dir.run_id().to_string();
-    // Never two runs' outputs in one directory: refuse (or, with --replace, clear) the
-    // outputs of a run this one would not rewrite, before any work.
-    for p in rover_io::study::outdir::prepare(out, stages.command(), a.replace)? {
-        tracing::info!(removed = %p.display(), "--replace: removed the previous run's output");
-    }
-    let stamp = fingerprint::stamp(spec, &run_id);
+/// Run a study's `stages` as the flags say, with progress bars; returns the outputs and
+/// where they were written.
+pub fn run_stages(study: &StudySource, stages: Stages, a: &StudyArgs) -> Result<(StudyOutputs, PathBuf)> {
     let pool = super::pool(a.threads)?;
-    let threads = pool.current_num_threads();
-    let mut timings = Vec::new();
-    let t_all = Instant::now();
-    let outputs = pool.install(|| -> Result<StudyOutputs> {
-        let t = Instant::now();
-        let sp = spinner(a.quiet, "site power");
-        let qs = DesignEvaluator::new(spec, Fidelity::QuasiStatic)?;
-        let power_by_state: Vec<(String, f64)> = spec
-            .states
-            .iter()
-            .zip(&qs.ctx.power_obtained_w)
-            .map(|(s, p)| (s.name.clone(), *p))
-            .collect();
-        let power_curves = spec
-            .states
-            .iter()
-            .map(|s| Ok((s.name.clone(), power_curve(spec, s)?)))
-            .collect::<Result<Vec<_>>>()?;
-        sp.finish_and_clear();
-        timings.push(("site power".to_string(), t.elapsed().as_secs_f64()));
-
-        let sensitivity = match (&spec.sensitivity, stages) {
-            (Some(settings), Stages::All | Stages::Sensitivity) => {
-                let t = Instant::now();
-                let sp = spinner(a.quiet, "sensitivity");
-                let r = rover_design::study::analyse(&qs.ctx, settings)?;
-                sp.finish_and_clear();
-                timings.push(("sensitivity".to_string(), t.elapsed().as_secs_f64()));
-                Some(r)
-            }
-            _ => None,
-        };
-
-        let evaluator = match spec.optimization_fidelity {
-            Fidelity::QuasiStatic => qs.clone(),
-            Fidelity::Dynamic => DesignEvaluator::new(spec, Fidelity::Dynamic)?,
-        };
-        let initial = evaluator.evaluate(&spec.initial);
-        let optimization = match stages {
-            Stages::All | Stages::Optimize => {
-                let t = Instant::now();
-                let r = optimize(
-                    spec,
-                    &evaluator,
-                    Some(&out.join("checkpoint.json")),
-                    Some(&stamp),
-                    a.resume,
-                    a.quiet,
-                )?;
-                timings.push((
-                    format!("optimization ({})", spec.optimization_fidelity.name()),
-                    t.elapsed().as_secs_f64(),
-                ));
-                Some(r)
-            }
-            Stages::Sensitivity => None,
-        };
-
-        let chosen = optimization
-            .as_ref()
-            .and_then(|o| o.chosen.as_ref())
-            .map(|c| rover_design::study::WheelDesign {
-                radius_m: c.radius_m,
-                width_m: c.width_m,
-                grousers: spec.initial.grousers,
-            });
-        let scenarios = if stages == Stages::All && spec.scenarios.enabled {
-            let t = Instant::now();
-            let sp = spinner(a.quiet, "scenarios (multibody simulator)");
-            let r = run_scenarios(spec, chosen.as_ref())?;
-            sp.finish_and_clear();
-            timings.push(("scenarios".to_string(), t.elapsed().as_secs_f64()));
-            r
-        } else {
-            Vec::new()
-        };
-        // The other formulation, quasi-static, and the seed's wheels under both.
-        let (other, seed_wheels) = if stages == Stages::All && !a.no_compare {
-            let t = Instant::now();
-            let sp = spinner(a.quiet, "the other formulation");
-            let r = compare_formulations(a, spec, &qs)?;
-            sp.finish_and_clear();
-            timings.push((
-                "other formulation (quasi-static)".to_string(),
-                t.elapsed().as_secs_f64(),
-            ));
-            r
-        } else {
-            (None, Vec::new())
-        };
-        let testbed = if stages == Stages::All && spec.testbed.enabled {
-            let t = Instant::now();
-            let sp = spinner(a.quiet, "testbed verification and calibration");
-            let r = verify_testbed(spec)?;
-            sp.finish_and_clear();
-            timings.push(("testbed".to_string(), t.elapsed().as_secs_f64()));
-            Some(r)
-        } else {
-            None
-        };
-        Ok(StudyOutputs {
-            spec: spec.clone(),
-            source: study.source.display().to_string(),
-            power_by_state,
-            power_curves,
-            initial,
-            sensitivity,
-            optimization,
-            scenarios,
-            testbed,
-            timings_s: Vec::new(),
-            threads,
-            run_id: run_id.clone(),
-            other,
-            seed_wheels,
-            command: stages.command(),
-        })
-    })?;
-    let mut outputs = outputs;
-    timings.push(("total".to_string(), t_all.elapsed().as_secs_f64()));
-    outputs.timings_s = timings;
-    let opt_wall = outputs
-        .timings_s
-        .iter()
-        .find(|(k, _)| k.starts_with("optimization"))
-        .map_or(0.0, |x| x.1);
-    let t = Instant::now();
-    write_outputs(out, &outputs, opt_wall).context("writing the outputs")?;
-    tracing::info!(seconds = t.elapsed().as_secs_f64(), "outputs written");
-    drop(run_dir);
-    Ok(outputs)
+    let options = a.options(stages);
+    let mut bars = Bars::new(a.quiet, study.spec().nsga2.n_gen);
+    let outputs = pool.install(|| run_study(study, &options, &mut bars))?;
+    Ok((outputs, options.out_dir(study)))
 }
 
 fn print_summary(o: &StudyOutputs, out: &Path) {
@@ -439,7 +191,11 @@ fn print_summary(o: &StudyOutputs, out: &Path) {
     for (k, v) in &o.timings_s {
         println!("  {k:<34} {v:8.3} s");
     }
-    println!("  wrote {}", out.join("report.html").display());
+    println!(
+        "  wrote {} (report {})",
+        out.display(),
+        out.join("report.html").display()
+    );
 }
 
 /// `rover-mdo study`.
@@ -448,36 +204,46 @@ pub fn run(c: StudyCmd) -> Result<()> {
         print!("{DEFAULT_STUDY}");
         return Ok(());
     }
-    let study = load(&c.args)?;
-    let o = run_study(&study, Stages::All, &c.args)?;
-    print_summary(&o, &study.out_dir);
-    Ok(())
+    run_stage(c.args, Stages::All)
 }
 
 /// `rover-mdo sensitivity` / `rover-mdo optimize`.
-pub fn run_stage(a: StudyArgs, stage: Stages) -> Result<()> {
-    let study = load(&a)?;
-    let o = run_study(&study, stage, &a)?;
-    print_summary(&o, &study.out_dir);
+pub fn run_stage(a: StudyArgs, stages: Stages) -> Result<()> {
+    let study = a.load()?;
+    let (o, out) = run_stages(&study, stages, &a)?;
+    print_summary(&o, &out);
     Ok(())
 }
 
+/// The load average, its first three numbers.
+fn load_average() -> String {
+    let text = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    text.split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+}
+
+/// The median of wall times.
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
 /// `rover-mdo bench study`: median wall times of the optimization stage at both fidelities
-/// and of the whole study, over `repeats` runs.
+/// and of the whole study, over `repeats` runs; each run is announced on stderr (unless
+/// `--quiet`), the medians printed on stdout.
 pub fn bench(a: StudyArgs, repeats: usize) -> Result<()> {
-    let study = load(&a)?;
+    let study = a.load()?;
     let pool = super::pool(a.threads)?;
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+    let progress = |what: &str, i: usize, n: usize| {
+        if !a.quiet {
+            eprintln!("bench: {what}, run {i}/{n}");
+        }
     };
     let mut rows = Vec::new();
-    let load = || std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!(
         "threads: {}, formulation {}, load average at the start: {}",
         pool.current_num_threads(),
-        study.spec.formulation.name(),
-        load().split_whitespace().take(3).collect::<Vec<_>>().join(" ")
+        study.spec().formulation.name(),
+        load_average()
     );
     for fid in [Fidelity::QuasiStatic, Fidelity::Dynamic] {
         let reps = if fid == Fidelity::Dynamic {
@@ -485,45 +251,42 @@ pub fn bench(a: StudyArgs, repeats: usize) -> Result<()> {
         } else {
             repeats
         };
+        let what = format!("optimization ({})", fid.name());
         let mut times = Vec::new();
-        for _ in 0..reps.max(1) {
+        for i in 0..reps.max(1) {
+            progress(&what, i + 1, reps.max(1));
             let t = Instant::now();
             pool.install(|| -> Result<()> {
-                let ev = DesignEvaluator::new(&study.spec, fid)?;
-                optimize(&study.spec, &ev, None, None, false, true)?;
+                let ev = DesignEvaluator::new(study.spec(), fid)?;
+                pipeline::optimize(study.spec(), &ev, None, &mut InProcess)?;
                 Ok(())
             })?;
             times.push(t.elapsed().as_secs_f64());
         }
-        let row = (
-            format!("optimization ({}), {} runs", fid.name(), times.len()),
-            median(times),
-        );
+        let row = (format!("{what}, {} runs", times.len()), median(times));
         println!("{:<44} median {:9.3} s", row.0, row.1);
         rows.push(row);
     }
-    let mut times = Vec::new();
     let dir = std::env::temp_dir().join(format!("rover-mdo-bench-{}", std::process::id()));
-    let mut whole = study.clone();
-    whole.out_dir = dir.clone();
     let args = StudyArgs {
+        out: Some(dir.clone()),
         quiet: true,
         resume: false,
         ..a.clone()
     };
-    for _ in 0..repeats.clamp(1, 3) {
+    let n = repeats.clamp(1, 3);
+    let mut times = Vec::new();
+    for i in 0..n {
+        progress("whole study", i + 1, n);
         let t = Instant::now();
-        run_study(&whole, Stages::All, &args)?;
+        run_stages(&study, Stages::All, &args)?;
         times.push(t.elapsed().as_secs_f64());
     }
     let _ = std::fs::remove_dir_all(&dir);
     let row = (format!("whole study, {} runs", times.len()), median(times));
     println!("{:<44} median {:9.3} s", row.0, row.1);
     rows.push(row);
-    println!(
-        "load average at the end: {}",
-        load().split_whitespace().take(3).collect::<Vec<_>>().join(" ")
-    );
+    println!("load average at the end: {}", load_average());
     tracing::info!(?rows, "bench study done");
     Ok(())
 }

@@ -345,7 +345,11 @@ impl Nsga2 {
         Ok(())
     }
 
-    fn check_state<P: Problem + ?Sized>(&self, problem: &P, s: &Nsga2State) -> Result<()> {
+    /// Whether `s` may be continued on `problem` by this optimizer (as
+    /// [`resume`](Self::resume) checks it): the problem's name and shape, the operators (all
+    /// but `n_gen`), the population's size and every member inside the bounds with a valid
+    /// rank, CV and crowding distance.
+    pub fn check_state<P: Problem + ?Sized>(&self, problem: &P, s: &Nsga2State) -> Result<()> {
         let bad = |reason: String| {
             Err(DesignError::Inconsistent {
                 field: "checkpoint".into(),

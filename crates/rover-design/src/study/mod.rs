@@ -8,6 +8,7 @@ pub mod drive;
 pub mod evaluate;
 pub mod operating;
 pub mod optimize;
+pub mod pipeline;
 pub mod platform;
 pub mod sensitivity;
 pub mod sensitivity_analysis;
@@ -19,6 +20,10 @@ pub use drive::{DriveMassLaw, DriveModel, DriveTrain, Gearmotor};
 pub use evaluate::{EvalContext, Infeasible, OpDesign, OpState, StateEval, WheelState, power_obtained};
 pub use operating::{Demand, OperatingPoint, Stall, StateError};
 pub use optimize::{DesignPoint, Optimization, WheelProblem, choose, summarize};
+pub use pipeline::{
+    FormulationRun, InProcess, SEED_POINTS, SeedWheel, Stage, Stages, StudyHooks, StudyOutputs, StudyPlan, check_state,
+    quicken,
+};
 pub use platform::{DrivingState, Platform, SEED_HEADING_DEG, SEED_SLIP, SEED_SPEED_M_S, SEED_STATES_DEG, WheelDesign};
 pub use sensitivity::{SensParam, SensRange, SensitivitySettings};
 pub use sensitivity_analysis::{Sensitivity, analyse};

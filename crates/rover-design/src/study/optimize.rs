@@ -20,6 +20,9 @@ pub struct WheelProblem<'a> {
 }
 
 impl<'a> WheelProblem<'a> {
+    /// The problem's name, in its NSGA-II states and checkpoints.
+    pub const NAME: &'static str = "wheel-design";
+
     /// The problem of a study, evaluated by `evaluator`.
     pub fn new(spec: &StudySpec, evaluator: &'a DesignEvaluator) -> WheelProblem<'a> {
         WheelProblem {
@@ -44,7 +47,7 @@ impl<'a> WheelProblem<'a> {
 
 impl Problem for WheelProblem<'_> {
     fn name(&self) -> &str {
-        "wheel-design"
+        Self::NAME
     }
     fn n_var(&self) -> usize {
         2

@@ -1,0 +1,484 @@
+//! A study run with its files: the study file loaded (under its own formulation or another,
+//! with the `--quick` reductions), the output directory locked and prepared, the checkpoint
+//! written every generation and read back on a resume, the stages run by
+//! [`rover_design::study::pipeline::run`] and the outputs written. `rover-mdo study`,
+//! `optimize` and `sensitivity`, `rover_mdo.Study.run` and the Dask runner all come through
+//! [`run_study`].
+
+use super::file::{LoadedStudy, StudyFile, study_from_text_as};
+use super::fingerprint;
+use super::outdir::{self, StudyCommand};
+use super::report::write_outputs;
+use crate::error::{IoError, read_text};
+use crate::moo_files::{read_checkpoint_file, write_stamped_checkpoint};
+use crate::run::RunDir;
+use rover_design::DesignError;
+use rover_design::moo::{Checkpoint, Evaluation, Nsga2State, RunStamp};
+use rover_design::study::pipeline::{self, Stage, Stages, StudyHooks, StudyOutputs, StudyPlan};
+use rover_design::study::{Formulation, StudySpec, WheelProblem};
+use std::path::{Path, PathBuf};
+
+/// Where the embedded default study says it comes from.
+pub const EMBEDDED: &str = "<embedded default study>";
+
+/// The checkpoint's file name in the output directory.
+pub const CHECKPOINT: &str = "checkpoint.json";
+
+impl From<Stages> for StudyCommand {
+    fn from(s: Stages) -> StudyCommand {
+        match s {
+            Stages::All => StudyCommand::Study,
+            Stages::Sensitivity => StudyCommand::Sensitivity,
+            Stages::Optimize => StudyCommand::Optimize,
+        }
+    }
+}
+
+/// An error of a study run: of its files, or of its computation.
+#[derive(Debug, thiserror::Error)]
+pub enum StudyError {
+    /// A file could not be read or written, or is invalid.
+    #[error(transparent)]
+    Io(#[from] IoError),
+    /// A stage failed.
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// The checkpoint can't be continued.
+    #[error("--resume: {0}")]
+    Resume(String),
+}
+
+/// A study as a run needs it: the study file's text (to load it again under the other
+/// formulation), the formulation asked for instead of the file's, whether the `--quick`
+/// reductions apply, and the study loaded with both.
+#[derive(Debug, Clone)]
+pub struct StudySource {
+    /// The study file's text.
+    pub text: String,
+    /// Where it came from ([`EMBEDDED`] for the default); names it in errors and resolves
+    /// the relative paths it holds.
+    pub path: PathBuf,
+    /// The formulation replacing the file's (`--formulation`), when it differs from it.
+    pub formulation: Option<Formulation>,
+    /// Whether the `--quick` reductions apply.
+    pub quick: bool,
+    /// The study, loaded with both.
+    pub loaded: LoadedStudy,
+}
+
+impl StudySource {
+    /// The study of `text` (named `path`), under `formulation` (`seed`, `operating-point`)
+    /// when given, reduced by [`pipeline::quicken`] with `quick`.
+    pub fn new(text: String, path: PathBuf, formulation: Option<&str>, quick: bool) -> Result<Self, StudyError> {
+        let mut loaded = study_from_text_as(&text, &path, formulation)?;
+        if quick {
+            pipeline::quicken(&mut loaded.spec);
+        }
+        // The file's own formulation, for the folder of a run under another one.
+        let own = Formulation::parse("study.formulation", &StudyFile::parse(&text, &path)?.study.formulation).ok();
+        let formulation = formulation.map(|_| loaded.spec.formulation).filter(|f| Some(*f) != own);
+        Ok(StudySource {
+            text,
+            path,
+            formulation,
+            quick,
+            loaded,
+        })
+    }
+
+    /// The study file at `path`, or the embedded default when `None` ([`StudySource::new`]).
+    pub fn read(path: Option<&Path>, formulation: Option<&str>, quick: bool) -> Result<Self, StudyError> {
+        match path {
+            Some(p) => Self::new(read_text(p)?, p.to_path_buf(), formulation, quick),
+            None => Self::new(super::DEFAULT_STUDY.to_string(), EMBEDDED.into(), formulation, quick),
+        }
+    }
+
+    /// The study's spec.
+    pub fn spec(&self) -> &StudySpec {
+        &self.loaded.spec
+    }
+
+    /// Where a run writes unless told: the file's `out_dir`. When that is the default
+    /// `results`, a quick run, or one under another formulation than the file's, writes in a
+    /// folder of its own inside it (`results/quick`, `results/seed`, `results/seed-quick`), so
+    /// that it never replaces the main run's outputs; a file that names its own `out_dir` is
+    /// taken at its word.
+    pub fn default_out_dir(&self) -> PathBuf {
+        let out = &self.loaded.out_dir;
+        let mut parts = Vec::new();
+        if let Some(f) = self.formulation {
+            parts.push(f.name());
+        }
+        if self.quick {
+            parts.push("quick");
+        }
+        if parts.is_empty() || *out != StudyFile::default().out_dir {
+            out.clone()
+        } else {
+            out.join(parts.join("-"))
+        }
+    }
+
+    /// The same study under its other formulation, with the same reductions.
+    pub fn other_formulation(&self) -> Result<StudySpec, StudyError> {
+        let other = match self.spec().formulation {
+            Formulation::Seed => Formulation::OperatingPoint,
+            Formulation::OperatingPoint => Formulation::Seed,
+        };
+        let mut spec = study_from_text_as(&self.text, &self.path, Some(other.name()))?.spec;
+        if self.quick {
+            pipeline::quicken(&mut spec);
+        }
+        Ok(spec)
+    }
+}
+
+/// How to run a study.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// Which stages.
+    pub stages: Stages,
+    /// The output directory; `None`: [`StudySource::default_out_dir`].
+    pub out: Option<PathBuf>,
+    /// Continue the optimization from the output directory's checkpoint, when it has one of
+    /// this study.
+    pub resume: bool,
+    /// Continue the optimization from this state instead (checked as a resume is).
+    pub start: Option<Nsga2State>,
+    /// Run the other formulation and the seed's wheels under both beside the study.
+    pub compare: bool,
+    /// Remove another command's outputs from the output directory instead of refusing it.
+    pub replace: bool,
+}
+
+impl RunOptions {
+    /// Options of a run of `stages` into the default directory, from scratch, with the
+    /// comparison.
+    pub fn new(stages: Stages) -> RunOptions {
+        RunOptions {
+            stages,
+            out: None,
+            resume: false,
+            start: None,
+            compare: true,
+            replace: false,
+        }
+    }
+
+    /// The output directory of a run of `study`.
+    pub fn out_dir(&self, study: &StudySource) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| study.default_out_dir())
+    }
+}
+
+/// Whether the checkpoint `cp` (read from `path`) may be continued by the run stamped `stamp`
+/// of `spec`: the same fingerprint (every setting but `n_gen`, and the model version), then
+/// the same problem, seed and operators ([`pipeline::check_state`]).
+pub fn check_checkpoint(cp: &Checkpoint, path: &Path, spec: &StudySpec, stamp: &RunStamp) -> Result<(), StudyError> {
+    let Some(old) = &cp.run else {
+        return Err(StudyError::Resume(format!(
+            "{} carries no study fingerprint (it is not a study's checkpoint, or an older one); run without --resume",
+            path.display()
+        )));
+    };
+    if let Some(why) = fingerprint::difference(old, stamp) {
+        return Err(StudyError::Resume(format!(
+            "{} is of another study (run {}): {why}",
+            path.display(),
+            crate::error::sanitize(&old.run_id, 40)
+        )));
+    }
+    pipeline::check_state(spec, spec.seed, &cp.state)
+        .map_err(|e| StudyError::Resume(format!("{}: {e}", path.display())))
+}
+
+/// The state a resume continues: the checkpoint at `path` when it is this study's
+/// ([`check_checkpoint`]); `None`, with a warning, when there is none yet.
+pub fn resume_from(path: &Path, spec: &StudySpec, stamp: &RunStamp) -> Result<Option<Nsga2State>, StudyError> {
+    if !path.exists() {
+        tracing::warn!(checkpoint = %path.display(), "--resume: no checkpoint yet; starting the optimization from scratch");
+        return Ok(None);
+    }
+    let cp = read_checkpoint_file(path).map_err(|e| StudyError::Resume(e.to_string()))?;
+    check_checkpoint(&cp, path, spec, stamp)?;
+    Ok(Some(cp.state))
+}
+
+/// The caller's hooks, with the checkpoint written after every generation.
+struct Checkpointing<'h> {
+    inner: &'h mut dyn StudyHooks,
+    path: PathBuf,
+    stamp: RunStamp,
+    failure: Option<IoError>,
+}
+
+impl StudyHooks for Checkpointing<'_> {
+    fn stage_started(&mut self, stage: Stage) {
+        self.inner.stage_started(stage);
+    }
+    fn stage_finished(&mut self, stage: Stage, wall_s: f64) {
+        self.inner.stage_finished(stage, wall_s);
+    }
+    fn generation(&mut self, state: &Nsga2State) -> rover_design::Result<()> {
+        if let Err(e) = write_stamped_checkpoint(&self.path, state, &self.stamp) {
+            let reason = e.to_string();
+            self.failure = Some(e);
+            return Err(DesignError::Inconsistent {
+                field: "checkpoint".into(),
+                reason,
+            });
+        }
+        self.inner.generation(state)
+    }
+    fn evaluate(&mut self, problem: &WheelProblem<'_>, xs: &[Vec<f64>]) -> rover_design::Result<Vec<Evaluation>> {
+        self.inner.evaluate(problem, xs)
+    }
+}
+
+/// Run `study` as `options` say, on the current rayon pool, telling `hooks`: lock the output
+/// directory for the run, refuse (or with `replace` clear) another command's outputs there
+/// before any work, continue the checkpoint on a resume, run the stages with the checkpoint
+/// written every generation, and write the outputs. Returns them.
+pub fn run_study(
+    study: &StudySource,
+    options: &RunOptions,
+    hooks: &mut dyn StudyHooks,
+) -> Result<StudyOutputs, StudyError> {
+    let spec = study.spec();
+    let out = options.out_dir(study);
+    // One run per output directory: the lock is held until the outputs are written.
+    let run_dir = RunDir::acquire(&out)?;
+    let run_id = run_dir.run_id().to_string();
+    for p in outdir::prepare(&out, options.stages.into(), options.replace)? {
+        tracing::info!(removed = %p.display(), "--replace: removed the previous run's output");
+    }
+    let stamp = fingerprint::stamp(spec, &run_id);
+    let checkpoint = out.join(CHECKPOINT);
+    let start = match (&options.start, options.resume) {
+        (Some(s), _) => Some(s.clone()),
+        (None, true) => resume_from(&checkpoint, spec, &stamp)?,
+        (None, false) => None,
+    };
+    let other = if options.compare && options.stages == Stages::All {
+        Some(study.other_formulation()?)
+    } else {
+        None
+    };
+    let plan = StudyPlan {
+        spec,
+        source: study.loaded.source.display().to_string(),
+        stages: options.stages,
+        other,
+        start,
+        run_id,
+    };
+    let mut hooks = Checkpointing {
+        inner: hooks,
+        path: checkpoint,
+        stamp,
+        failure: None,
+    };
+    let outputs = match pipeline::run(plan, &mut hooks) {
+        Ok(o) => o,
+        Err(e) => return Err(hooks.failure.take().map_or(StudyError::Design(e), StudyError::Io)),
+    };
+    let t = std::time::Instant::now();
+    write_outputs(&out, &outputs)?;
+    tracing::info!(seconds = t.elapsed().as_secs_f64(), "outputs written");
+    drop(run_dir);
+    Ok(outputs)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rover_design::moo::{NoObserver, Nsga2, Problem};
+    use rover_design::study::pipeline::{InProcess, optimize};
+    use rover_design::study::{DesignEvaluator, Fidelity};
+
+    /// The default study under the seed formulation, quick, without its slow stages.
+    fn small() -> StudySource {
+        let mut s = StudySource::read(None, Some("seed"), true).unwrap();
+        s.loaded.spec.sensitivity = None;
+        s.loaded.spec.scenarios.enabled = false;
+        s.loaded.spec.testbed.enabled = false;
+        s
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("rover-io-pipeline-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    /// Evaluates in process one design at a time, counting the batches, the generations and
+    /// the stages.
+    #[derive(Default)]
+    struct Counting {
+        batches: usize,
+        generations: Vec<usize>,
+        stages: Vec<Stage>,
+    }
+
+    impl StudyHooks for Counting {
+        fn stage_started(&mut self, stage: Stage) {
+            self.stages.push(stage);
+        }
+        fn generation(&mut self, state: &Nsga2State) -> rover_design::Result<()> {
+            self.generations.push(state.generation);
+            Ok(())
+        }
+        fn evaluate(&mut self, problem: &WheelProblem<'_>, xs: &[Vec<f64>]) -> rover_design::Result<Vec<Evaluation>> {
+            self.batches += 1;
+            Ok(xs
+                .iter()
+                .map(|x| {
+                    let mut e = Evaluation::zeros(problem.n_obj(), problem.n_constr());
+                    problem.evaluate(x, &mut e.f, &mut e.g);
+                    e
+                })
+                .collect())
+        }
+    }
+
+    #[test]
+    fn the_hooked_optimization_is_the_optimizers_own_run_bit_for_bit() {
+        let s = small();
+        let spec = s.spec();
+        let ev = DesignEvaluator::new(spec, Fidelity::QuasiStatic).unwrap();
+        let mut hooks = Counting::default();
+        let hooked = optimize(spec, &ev, None, &mut hooks).unwrap();
+        let problem = WheelProblem::new(spec, &ev);
+        let own = Nsga2::new(spec.nsga2.clone())
+            .unwrap()
+            .run(&problem, spec.seed, &mut NoObserver)
+            .unwrap();
+        assert!(hooked.state.bit_eq(&own));
+        assert_eq!(hooks.batches, spec.nsga2.n_gen);
+        assert_eq!(hooks.generations, (1..=spec.nsga2.n_gen).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_continued_optimization_equals_the_uninterrupted_one() {
+        let s = small();
+        let spec = s.spec();
+        let ev = DesignEvaluator::new(spec, Fidelity::QuasiStatic).unwrap();
+        let whole = optimize(spec, &ev, None, &mut InProcess).unwrap();
+        let mut short = spec.clone();
+        short.nsga2.n_gen = 2;
+        let half = optimize(&short, &ev, None, &mut InProcess).unwrap();
+        let mut hooks = Counting::default();
+        let rest = optimize(spec, &ev, Some(half.state), &mut hooks).unwrap();
+        assert!(rest.state.bit_eq(&whole.state));
+        assert_eq!(hooks.generations, (3..=spec.nsga2.n_gen).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_state_of_another_seed_is_refused_naming_it() {
+        let s = small();
+        let spec = s.spec();
+        let ev = DesignEvaluator::new(spec, Fidelity::QuasiStatic).unwrap();
+        let mut other = spec.clone();
+        other.seed += 1;
+        other.nsga2.n_gen = 1;
+        let state = optimize(&other, &ev, None, &mut InProcess).unwrap().state;
+        let e = optimize(spec, &ev, Some(state), &mut InProcess)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("another study") && e.contains("seed"), "{e}");
+    }
+
+    #[test]
+    fn a_run_writes_its_checkpoint_and_tells_the_hooks_each_stage() {
+        let s = small();
+        let dir = scratch("stages");
+        let options = RunOptions {
+            out: Some(dir.clone()),
+            ..RunOptions::new(Stages::All)
+        };
+        let mut hooks = Counting::default();
+        let o = run_study(&s, &options, &mut hooks).unwrap();
+        assert_eq!(
+            hooks.stages,
+            vec![Stage::SitePower, Stage::Optimization, Stage::OtherFormulation]
+        );
+        let names: Vec<&str> = o.timings_s.iter().map(|(k, _)| k.as_str()).collect();
+        assert_eq!(
+            names,
+            [
+                "site power",
+                "optimization (quasi-static)",
+                "other formulation (quasi-static)",
+                "total"
+            ]
+        );
+        let other = o.other.as_ref().expect("the other formulation ran");
+        assert_eq!(other.spec.formulation, Formulation::OperatingPoint);
+        assert_eq!(o.seed_wheels.len(), 2);
+        // The checkpoint is the run's last state, stamped with its id.
+        let cp = read_checkpoint_file(&dir.join(CHECKPOINT)).unwrap();
+        assert!(cp.state.bit_eq(&o.optimization.as_ref().unwrap().state));
+        assert_eq!(cp.run.unwrap().run_id, o.run_id);
+        // A resume of the finished run gives the same front.
+        let again = RunOptions {
+            resume: true,
+            ..options.clone()
+        };
+        let r = run_study(&s, &again, &mut InProcess).unwrap();
+        assert!(r.optimization.unwrap().state.bit_eq(&cp.state));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn an_evaluation_hook_error_stops_the_study_with_it() {
+        struct Failing;
+        impl StudyHooks for Failing {
+            fn evaluate(&mut self, _: &WheelProblem<'_>, _: &[Vec<f64>]) -> rover_design::Result<Vec<Evaluation>> {
+                Err(DesignError::Inconsistent {
+                    field: "evaluate".into(),
+                    reason: "the cluster is gone".into(),
+                })
+            }
+        }
+        let dir = scratch("failing");
+        let options = RunOptions {
+            out: Some(dir.clone()),
+            ..RunOptions::new(Stages::Optimize)
+        };
+        let e = run_study(&small(), &options, &mut Failing).unwrap_err().to_string();
+        assert!(e.contains("the cluster is gone"), "{e}");
+        assert!(!dir.join("summary.json").exists());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn quick_and_other_formulation_runs_get_folders_of_their_own() {
+        let at = |f: Option<&str>, quick| StudySource::read(None, f, quick).unwrap().default_out_dir();
+        assert_eq!(at(None, false), Path::new("results"));
+        assert_eq!(at(None, true), Path::new("results/quick"));
+        assert_eq!(at(Some("seed"), false), Path::new("results/seed"));
+        assert_eq!(at(Some("seed"), true), Path::new("results/seed-quick"));
+        // The file's own formulation asked for again is the main run.
+        assert_eq!(at(Some("operating-point"), false), Path::new("results"));
+        // A file that names its folder keeps it.
+        let text = "out_dir = \"runs/a\"\n".to_string();
+        let s = StudySource::new(text, "s.toml".into(), Some("seed"), true).unwrap();
+        assert_eq!(s.default_out_dir(), Path::new("runs/a"));
+        let s = StudySource::read(None, None, true).unwrap();
+        let mine = RunOptions {
+            out: Some("mine".into()),
+            ..RunOptions::new(Stages::All)
+        };
+        assert_eq!(mine.out_dir(&s), Path::new("mine"));
+    }
+
+    #[test]
+    fn the_other_formulation_keeps_the_quick_reductions() {
+        let s = StudySource::read(None, None, true).unwrap();
+        let other = s.other_formulation().unwrap();
+        assert_eq!(other.formulation, Formulation::Seed);
+        assert_eq!(other.nsga2.pop_size, s.spec().nsga2.pop_size);
+        assert_eq!(other.nsga2.n_gen, s.spec().nsga2.n_gen);
+    }
+}

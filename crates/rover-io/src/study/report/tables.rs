@@ -1,0 +1,173 @@
+//! The study's tables, one CSV file each.
+
+use super::StudyOutputs;
+use crate::table::{Cell, Table};
+use rover_design::study::{Optimization, Sensitivity, TestbedVerification};
+
+/// The tables of a study, each with its CSV file name.
+pub fn tables(o: &StudyOutputs) -> Vec<(&'static str, Table)> {
+    let mut out = Vec::new();
+    let mut t = Table::new(["state", "power_obtained_w"]);
+    for (n, p) in &o.power_by_state {
+        t.push(vec![n.as_str().into(), (*p).into()]);
+    }
+    out.push(("power_by_state.csv", t));
+    if let Some(se) = &o.sensitivity {
+        out.extend(sensitivity_tables(o, se));
+    }
+    if let Some(opt) = &o.optimization {
+        out.push(("pareto_front.csv", front_table(o, opt)));
+    }
+    if !o.scenarios.is_empty() {
+        out.push(("scenarios.csv", scenarios_table(o)));
+    }
+    if let Some(tb) = &o.testbed {
+        out.push(("testbed_sweeps.csv", testbed_table(tb)));
+        if let Some(cal) = &tb.calibration {
+            out.push(("calibration_errors.csv", crate::calibration_data::error_table(cal)));
+        }
+    }
+    out
+}
+
+/// The ranking, the elasticities and Morris μ* per state, and the sweeps.
+fn sensitivity_tables(o: &StudyOutputs, se: &Sensitivity) -> Vec<(&'static str, Table)> {
+    let mut out = Vec::new();
+    let mut t = Table::new(["rank", "parameter", "mean_abs_elasticity"]);
+    for (i, (p, v)) in se.ranking().iter().enumerate() {
+        t.push(vec![(i + 1).into(), p.name().into(), (*v).into()]);
+    }
+    out.push(("sensitivity_ranking.csv", t));
+    let mut cols = vec!["parameter".to_string(), "response".to_string()];
+    cols.extend(o.spec.states.iter().map(|s| s.name.clone()));
+    let mut t = Table::new(cols.clone());
+    for e in &se.elasticities {
+        for (resp, vals) in [("drawbar_pull", &e.drawbar_pull), ("power_used", &e.power_used)] {
+            let mut row: Vec<Cell> = vec![e.param.name().into(), resp.into()];
+            row.extend(vals.iter().map(|v| Cell::from(*v)));
+            t.push(row);
+        }
+    }
+    out.push(("sensitivity_elasticity.csv", t));
+    let mut t = Table::new(cols);
+    for m in &se.morris {
+        for (resp, vals) in [
+            ("drawbar_pull_mu_star_n", &m.drawbar_pull_mu_star),
+            ("power_used_mu_star_w", &m.power_used_mu_star),
+        ] {
+            let mut row: Vec<Cell> = vec![m.param.name().into(), resp.into()];
+            row.extend(vals.iter().map(|v| Cell::from(*v)));
+            t.push(row);
+        }
+    }
+    out.push(("sensitivity_morris.csv", t));
+    let mut t = Table::new(["parameter", "value", "state", "drawbar_pull_n", "power_used_w"]);
+    for p in &se.sweeps {
+        for (k, st) in o.spec.states.iter().enumerate() {
+            t.push(vec![
+                p.param.name().into(),
+                p.param.to_table(p.value).into(),
+                st.name.as_str().into(),
+                p.responses.drawbar_pull_n[k].into(),
+                p.responses.power_used_w[k].into(),
+            ]);
+        }
+    }
+    out.push(("sensitivity_sweeps.csv", t));
+    out
+}
+
+/// The front: the design, its aspect ratio, the objectives in their natural sign and the
+/// largest sinkage.
+fn front_table(o: &StudyOutputs, opt: &Optimization) -> Table {
+    let mut cols = vec![
+        "radius_m".to_string(),
+        "width_m".to_string(),
+        "aspect_ratio".to_string(),
+    ];
+    cols.extend(o.spec.objectives.iter().map(|x| x.name().to_string()));
+    cols.push("max_sinkage_m".into());
+    let mut t = Table::new(cols);
+    for p in &opt.front {
+        let mut row: Vec<Cell> = vec![
+            p.radius_m.into(),
+            p.width_m.into(),
+            (p.width_m / (2.0 * p.radius_m)).into(),
+        ];
+        row.extend(p.objectives.iter().map(|v| Cell::from(*v)));
+        row.push(p.metrics.max_sinkage_m().into());
+        t.push(row);
+    }
+    t
+}
+
+/// Each rover in each scenario: the simulator's summary, or why the run failed.
+fn scenarios_table(o: &StudyOutputs) -> Table {
+    let mut t = Table::new([
+        "rover",
+        "scenario",
+        "radius_m",
+        "width_m",
+        "sinkage_max_m",
+        "tractive_coefficient_max",
+        "tractive_coefficient_mean",
+        "torque_mean_nm",
+        "torque_max_nm",
+        "power_used_mean_w",
+        "power_margin_w",
+        "mission_distance_m",
+        "cross_track_max_m",
+        "status",
+    ]);
+    for r in &o.scenarios {
+        let mut row: Vec<Cell> = vec![
+            r.rover.as_str().into(),
+            r.scenario.as_str().into(),
+            r.design.radius_m.into(),
+            r.design.width_m.into(),
+        ];
+        match &r.summary {
+            Ok(s) => {
+                row.extend(
+                    [
+                        s.sinkage_max_m,
+                        s.tractive_coefficient_max,
+                        s.tractive_coefficient_mean,
+                        s.torque_mean_nm,
+                        s.torque_max_nm,
+                        s.power_used_mean_w,
+                        s.power_margin_w,
+                        s.mission_distance_m,
+                        s.cross_track_max_m,
+                    ]
+                    .map(Cell::from),
+                );
+                row.push("ok".into());
+            }
+            Err(e) => {
+                row.extend((0..9).map(|_| Cell::Empty));
+                row.push(e.to_string().into());
+            }
+        }
+        t.push(row);
+    }
+    t
+}
+
+/// The testbed's slip sweeps per wheel and model.
+fn testbed_table(tb: &TestbedVerification) -> Table {
+    let mut t = Table::new(["wheel", "model", "slip", "sinkage_m", "dp_per_w", "torque_nm"]);
+    for c in &tb.curves {
+        for p in &c.points {
+            t.push(vec![
+                c.wheel.as_str().into(),
+                c.model.as_str().into(),
+                p.0.into(),
+                p.1.into(),
+                p.2.into(),
+                p.3.into(),
+            ]);
+        }
+    }
+    t
+}
