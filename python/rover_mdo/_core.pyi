@@ -2,7 +2,7 @@
 degrees where the name says ``_deg``."""
 
 from os import PathLike
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -318,7 +318,15 @@ class Study:
     def optimizer(self, seed: Optional[int] = None) -> Optimizer: ...
     def optimize(self, *, seed: Optional[int] = None, threads: Optional[int] = None) -> dict[str, Any]: ...
     def run(
-        self, out: Optional[PathArg] = None, *, threads: Optional[int] = None, state: Optional[str] = None
+        self,
+        out: Optional[PathArg] = None,
+        *,
+        threads: Optional[int] = None,
+        state: Optional[str] = None,
+        resume: bool = False,
+        compare: bool = True,
+        evaluate: Optional[Callable[[FloatArray], Tuple[ArrayLike, ArrayLike]]] = None,
+        callback: Optional[Callable[[Optimizer], None]] = None,
     ) -> dict[str, Any]: ...
 
 class Optimizer:

@@ -4,8 +4,9 @@ Each generation's designs are cut into chunks, each chunk is evaluated on a work
 study's own Rust evaluator, and the results are put back in order. An evaluation is a pure
 function of the design, so the run is the in-process one bit for bit whatever the number of
 workers, the chunking, or a worker that dies mid-run (Dask runs its tasks again elsewhere).
-NSGA-II itself runs in the client, generation by generation (``Study.optimizer``: ask, tell),
-with the study's seed and operators.
+NSGA-II itself runs in the client, generation by generation (``Study.optimizer``: ask, tell;
+or, for the whole study, the library's own pipeline through ``Study.run(evaluate=...)``), with
+the study's seed and operators.
 
 A laptop::
 
@@ -119,9 +120,19 @@ def run_study(
     chunk_size: Optional[int] = None,
     callback: Optional[Callable[[_core.Optimizer], None]] = None,
     threads: Optional[int] = None,
+    resume: bool = False,
+    compare: bool = True,
 ) -> dict:
-    """The whole study, as ``rover-mdo study`` runs it, with the optimization on ``client``
-    and the other stages in this process; writes the outputs into ``out`` (the study file's
-    ``out_dir`` by default) and returns ``summary.json`` as a dict."""
-    opt = minimize(study, client, chunk_size=chunk_size, callback=callback)
-    return study.run(out, threads=threads, state=opt.state_json())
+    """The whole study, as ``rover-mdo study`` runs it (``Study.run``: every stage, the
+    checkpoint, the outputs), with each generation of its optimization evaluated on
+    ``client`` and the other stages in this process; writes the outputs into ``out``
+    (``study.out_dir`` by default) and returns ``summary.json`` as a dict, equal to the
+    in-process run's but for the run id and the timings.
+
+    ``callback(optimizer)`` is called after each generation; ``resume=True`` continues
+    ``out/checkpoint.json``; ``compare=False`` skips the other formulation."""
+
+    def on_cluster(x):
+        return evaluate(study, x, client, chunk_size=chunk_size)
+
+    return study.run(out, threads=threads, resume=resume, compare=compare, evaluate=on_cluster, callback=callback)

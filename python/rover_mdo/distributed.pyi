@@ -26,4 +26,6 @@ def run_study(
     chunk_size: Optional[int] = None,
     callback: Optional[Callable[[Optimizer], None]] = None,
     threads: Optional[int] = None,
+    resume: bool = False,
+    compare: bool = True,
 ) -> dict[str, Any]: ...

@@ -80,6 +80,15 @@ pub fn io(e: IoError) -> PyErr {
     }
 }
 
+/// An error of a study run: its files' as [`io`], its stages' as [`design`].
+pub fn study(e: rover_io::study::StudyError) -> PyErr {
+    match e {
+        rover_io::study::StudyError::Io(e) => io(e),
+        rover_io::study::StudyError::Design(e) => design(e),
+        e @ rover_io::study::StudyError::Resume(_) => PyValueError::new_err(one_line(&e)),
+    }
+}
+
 /// `ValueError(msg)`.
 pub fn value(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())

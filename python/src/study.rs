@@ -1,6 +1,7 @@
 //! `rover_mdo.Study`: a design study (docs/study.md) loaded from a file, TOML text or a dict;
 //! its designs evaluated in batches by the study's own evaluator; its NSGA-II run generation
-//! by generation (ask/tell); the whole study run with its outputs written.
+//! by generation (ask/tell); the whole study run with its outputs written, through the
+//! library's one pipeline (`rover_io::study::run_study`) as `rover-mdo study` runs it.
 
 use crate::batch;
 use crate::errors;
@@ -8,60 +9,36 @@ use numpy::{PyArray2, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+use rover_design::DesignError;
 use rover_design::moo::{Evaluation, Nsga2, Nsga2State, Problem};
+use rover_design::study::pipeline::{Stages, StudyHooks, check_state};
 use rover_design::study::{
-    Constraint, DesignEvaluator, DesignMetrics, Fidelity, Optimization, StudySpec, WheelDesign, WheelProblem,
-    power_curve, run_scenarios, summarize, verify_testbed,
+    Constraint, DesignEvaluator, DesignMetrics, Fidelity, Objective, Optimization, StudySpec, WheelDesign,
+    WheelProblem, summarize,
 };
+use rover_io::study::pipeline::EMBEDDED;
 use rover_io::study::report::summary_json;
-use rover_io::study::{DEFAULT_STUDY, LoadedStudy, StudyOutputs, study_from_text, write_outputs};
-use std::path::{Path, PathBuf};
+use rover_io::study::{DEFAULT_STUDY, RunOptions, StudySource, run_study};
+use std::path::PathBuf;
 use std::sync::{Arc, OnceLock};
-use std::time::Instant;
 
-/// The `--quick` reductions of the command line: population 16 × 4 generations, 5-point
-/// sweeps with 4 Morris trajectories, 60 s scenarios and 10 s dynamic evaluations.
-fn quicken(spec: &mut StudySpec) {
-    spec.nsga2.pop_size = spec.nsga2.pop_size.min(16);
-    spec.nsga2.n_gen = spec.nsga2.n_gen.min(4);
-    if let Some(se) = &mut spec.sensitivity {
-        se.sweep_points = se.sweep_points.min(5);
-        se.morris_trajectories = se.morris_trajectories.min(4);
-    }
-    spec.scenarios.duration_s = spec.scenarios.duration_s.min(60.0);
-    spec.dynamic_duration_s = spec.dynamic_duration_s.min(10.0);
-}
-
-/// What a study is made from: enough to make it again in another process.
-#[derive(Clone)]
-struct Source {
-    text: String,
-    path: PathBuf,
-    quick: bool,
-}
-
-/// A loaded study with its evaluators, built on first use.
+/// A loaded study (with what it was made from: enough to make it again in another process)
+/// and its evaluators, built on first use.
 pub struct Inner {
-    source: Source,
-    loaded: LoadedStudy,
+    source: StudySource,
     evaluators: [OnceLock<Arc<DesignEvaluator>>; 2],
 }
 
 impl Inner {
-    fn new(source: Source) -> PyResult<Inner> {
-        let mut loaded = study_from_text(&source.text, &source.path).map_err(errors::io)?;
-        if source.quick {
-            quicken(&mut loaded.spec);
-        }
+    fn new(text: String, path: PathBuf, quick: bool) -> PyResult<Inner> {
         Ok(Inner {
-            source,
-            loaded,
+            source: StudySource::new(text, path, None, quick).map_err(errors::study)?,
             evaluators: [OnceLock::new(), OnceLock::new()],
         })
     }
 
     fn spec(&self) -> &StudySpec {
-        &self.loaded.spec
+        self.source.spec()
     }
 
     fn evaluator(&self, fidelity: Fidelity) -> PyResult<Arc<DesignEvaluator>> {
@@ -116,9 +93,9 @@ pub struct Study {
 }
 
 impl Study {
-    fn from_source(source: Source) -> PyResult<Study> {
+    fn from_source(text: String, path: PathBuf, quick: bool) -> PyResult<Study> {
         Ok(Study {
-            inner: Arc::new(Inner::new(source)?),
+            inner: Arc::new(Inner::new(text, path, quick)?),
         })
     }
 
@@ -222,21 +199,20 @@ fn metrics_dict<'py>(
     let col = |f: &dyn Fn(&DesignMetrics) -> f64| -> Vec<f64> {
         metrics.iter().map(|m| m.as_ref().map_or(f64::NAN, f)).collect()
     };
-    d.set_item(
-        "tractive_coefficient",
-        batch::array(py, &[n], col(&|m| m.tractive_coefficient()))?,
-    )?;
-    d.set_item("power_margin_w", batch::array(py, &[n], col(&|m| m.power_margin_w()))?)?;
-    d.set_item(
-        "min_power_margin_w",
-        batch::array(py, &[n], col(&|m| m.min_power_margin_w()))?,
-    )?;
-    d.set_item("max_sinkage_m", batch::array(py, &[n], col(&|m| m.max_sinkage_m()))?)?;
-    d.set_item("wheel_mass_kg", batch::array(py, &[n], col(&|m| m.wheel_mass_kg))?)?;
-    d.set_item(
-        "mission_distance_m",
-        batch::array(py, &[n], col(&|m| m.mission_distance_m()))?,
-    )?;
+    // Every objective a study may have, by its name, then the other metrics.
+    for o in Objective::ALL {
+        d.set_item(o.name(), batch::array(py, &[n], col(&|m| m.value(o)))?)?;
+    }
+    type Metric = fn(&DesignMetrics) -> f64;
+    let others: [(&str, Metric); 4] = [
+        ("min_power_margin_w", |m| m.min_power_margin_w()),
+        ("drive_mass_kg", |m| m.drive_mass_kg),
+        ("rover_mass_kg", |m| m.rover_mass_kg),
+        ("peak_torque_nm", |m| m.peak_torque_nm()),
+    ];
+    for (name, f) in others {
+        d.set_item(name, batch::array(py, &[n], col(&f))?)?;
+    }
     let failures: Vec<String> = metrics
         .iter()
         .map(|m| match m {
@@ -329,34 +305,25 @@ impl Study {
     #[new]
     #[pyo3(signature = (source=None, *, quick=false))]
     fn new(py: Python<'_>, source: Option<&Bound<'_, PyAny>>, quick: bool) -> PyResult<Self> {
-        let src = match source {
-            None => Source {
-                text: DEFAULT_STUDY.to_string(),
-                path: PathBuf::from("<embedded default study>"),
-                quick,
-            },
+        let (text, path) = match source {
+            None => (DEFAULT_STUDY.to_string(), PathBuf::from(EMBEDDED)),
             Some(obj) if obj.is_instance_of::<PyDict>() => {
                 let text = py.import("json")?.call_method1("dumps", (obj,))?.extract::<String>()?;
                 let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| errors::value(e.to_string()))?;
                 let t = toml::Value::try_from(v).map_err(|e| errors::value(format!("study dict: {e}")))?;
-                Source {
-                    text: toml::to_string(&t).map_err(|e| errors::value(format!("study dict: {e}")))?,
-                    path: PathBuf::from("<dict>"),
-                    quick,
-                }
+                (
+                    toml::to_string(&t).map_err(|e| errors::value(format!("study dict: {e}")))?,
+                    PathBuf::from("<dict>"),
+                )
             }
             Some(obj) => {
                 let path: PathBuf = obj
                     .extract()
                     .map_err(|_| pyo3::exceptions::PyTypeError::new_err("Study: expected a path, a dict or None"))?;
-                Source {
-                    text: rover_io::error::read_text(&path).map_err(errors::io)?,
-                    path,
-                    quick,
-                }
+                (rover_io::error::read_text(&path).map_err(errors::io)?, path)
             }
         };
-        Study::from_source(src)
+        Study::from_source(text, path, quick)
     }
 
     /// A study from study-file TOML text; `path` names it in errors and resolves the
@@ -364,7 +331,7 @@ impl Study {
     #[staticmethod]
     #[pyo3(signature = (text, path="<text>".into(), *, quick=false))]
     fn from_toml(text: String, path: PathBuf, quick: bool) -> PyResult<Self> {
-        Study::from_source(Source { text, path, quick })
+        Study::from_source(text, path, quick)
     }
 
     /// The embedded default study file, commented (`rover-mdo study --print-default`).
@@ -398,10 +365,11 @@ impl Study {
     fn seed(&self) -> u64 {
         self.inner.spec().seed
     }
-    /// Output directory of the study file.
+    /// Where `run()` writes unless told: the study file's `out_dir`; with `quick` and the
+    /// default `results`, its folder `quick` (as `rover-mdo study --quick`).
     #[getter]
     fn out_dir(&self) -> String {
-        self.inner.loaded.out_dir.display().to_string()
+        self.inner.source.default_out_dir().display().to_string()
     }
     /// Fidelity of the optimization: "quasi-static" or "dynamic".
     #[getter]
@@ -559,25 +527,53 @@ impl Study {
         optimization_dict(py, &o.map_err(errors::design)?, spec)
     }
 
-    /// Run the whole study (site power, sensitivity, optimization, scenarios, testbed) as
-    /// `rover-mdo study` does, write its outputs into `out` (the file's `out_dir` by
-    /// default) and return `summary.json` as a dict. `state`, an NSGA-II checkpoint JSON of
-    /// a finished run of this study (from `Optimizer.state_json()`, as
-    /// `rover_mdo.distributed.run_study` makes), replaces the in-process optimization.
-    #[pyo3(signature = (out=None, *, threads=None, state=None))]
+    /// Run the whole study as `rover-mdo study` does (site power, sensitivity, the
+    /// optimization with its checkpoint, scenarios, the other formulation with the seed's
+    /// wheels under both, testbed), write its outputs into `out` (`out_dir` by default) and
+    /// return `summary.json` as a dict.
+    ///
+    /// `resume=True` continues the optimization from `out/checkpoint.json` when it is this
+    /// study's (`--resume`); `state`, an NSGA-II state JSON of this study
+    /// (`Optimizer.state_json()`), continues from it instead. `compare=False` skips the
+    /// other formulation (`--no-compare`). `evaluate(x) -> (F, G)` evaluates each
+    /// generation's (n, 2) designs wherever it likes (`rover_mdo.distributed.run_study` sends
+    /// them to a Dask cluster); with the study's evaluations the run is the in-process one
+    /// bit for bit. `callback(optimizer)` is called after each generation with an
+    /// `Optimizer` holding the state so far.
+    #[pyo3(signature = (out=None, *, threads=None, state=None, resume=false, compare=true, evaluate=None, callback=None))]
+    #[allow(clippy::too_many_arguments)]
     fn run<'py>(
         &self,
         py: Python<'py>,
         out: Option<PathBuf>,
         threads: Option<usize>,
         state: Option<String>,
+        resume: bool,
+        compare: bool,
+        evaluate: Option<Py<PyAny>>,
+        callback: Option<Py<PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let given = state.as_deref().map(state_from_json).transpose()?;
-        let out = out.unwrap_or_else(|| self.inner.loaded.out_dir.clone());
+        let options = RunOptions {
+            out,
+            resume,
+            compare,
+            start: state.as_deref().map(state_from_json).transpose()?,
+            ..RunOptions::new(Stages::All)
+        };
         let pool = batch::pool(threads)?;
-        let inner = self.inner.clone();
-        let summary = py.detach(|| pool.install(|| run_study(&inner, &out, given, pool.current_num_threads())))?;
-        json_to_py(py, &summary)
+        let mut hooks = PyHooks {
+            study: self.inner.clone(),
+            evaluate,
+            callback,
+            error: None,
+        };
+        let source = &self.inner.source;
+        let result = py.detach(|| pool.install(|| run_study(source, &options, &mut hooks)));
+        if let Some(e) = hooks.error.take() {
+            return Err(e);
+        }
+        let outputs = result.map_err(errors::study)?;
+        json_to_py(py, &summary_json(&outputs))
     }
 
     fn __repr__(&self) -> String {
@@ -596,113 +592,53 @@ impl Study {
     }
 }
 
-/// The stages of `rover-mdo study` (its `run_study`), with the optimization taken from
-/// `given` when a finished run is handed in; writes the outputs and returns the summary.
-fn run_study(inner: &Inner, out: &Path, given: Option<Nsga2State>, threads: usize) -> PyResult<serde_json::Value> {
-    let spec = inner.spec();
-    // One run per output directory, as `rover-mdo study`: held until the outputs are written.
-    let run_dir = rover_io::run::RunDir::acquire(out).map_err(errors::io)?;
-    let mut timings = Vec::new();
-    let t_all = Instant::now();
-    let t = Instant::now();
-    let qs = inner.evaluator(Fidelity::QuasiStatic)?;
-    let power_by_state: Vec<(String, f64)> = spec
-        .states
-        .iter()
-        .zip(&qs.ctx.power_obtained_w)
-        .map(|(s, p)| (s.name.clone(), *p))
-        .collect();
-    let power_curves = spec
-        .states
-        .iter()
-        .map(|s| Ok((s.name.clone(), power_curve(spec, s).map_err(errors::design)?)))
-        .collect::<PyResult<Vec<_>>>()?;
-    timings.push(("site power".to_string(), t.elapsed().as_secs_f64()));
-    let sensitivity = match &spec.sensitivity {
-        Some(settings) => {
-            let t = Instant::now();
-            let r = rover_design::study::analyse(&qs.ctx, settings).map_err(errors::design)?;
-            timings.push(("sensitivity".to_string(), t.elapsed().as_secs_f64()));
-            Some(r)
+/// The hooks of `Study.run`: the generations evaluated by a Python function when given, a
+/// Python callback after each; the first Python error kept to be raised as it is.
+struct PyHooks {
+    study: Arc<Inner>,
+    evaluate: Option<Py<PyAny>>,
+    callback: Option<Py<PyAny>>,
+    error: Option<PyErr>,
+}
+
+impl PyHooks {
+    /// Keep `e` and stop the study.
+    fn stop(&mut self, what: &str, e: PyErr) -> DesignError {
+        let reason = Python::attach(|py| e.value(py).to_string());
+        self.error = Some(e);
+        DesignError::Inconsistent {
+            field: what.into(),
+            reason,
         }
-        None => None,
-    };
-    let evaluator = inner.evaluator(spec.optimization_fidelity)?;
-    let initial = evaluator.evaluate(&spec.initial);
-    let t = Instant::now();
-    let problem = WheelProblem::new(spec, &evaluator);
-    let state = match given {
-        Some(s) => {
-            if s.seed != spec.seed || !s.params.same_operators(&spec.nsga2) || s.problem != "wheel-design" {
-                return Err(errors::value(
-                    "state: the NSGA-II state is from another study (seed, operators or problem differ)",
-                ));
-            }
-            if s.generation < spec.nsga2.n_gen {
-                return Err(errors::value(format!(
-                    "state: the NSGA-II run stopped at generation {} of {}",
-                    s.generation, spec.nsga2.n_gen
-                )));
-            }
-            s
-        }
-        None => {
-            let algo = Nsga2::new(spec.nsga2.clone()).map_err(errors::design)?;
-            algo.run(&problem, spec.seed, &mut rover_design::moo::NoObserver)
-                .map_err(errors::design)?
-        }
-    };
-    let optimization = summarize(spec, &problem, state).map_err(errors::design)?;
-    timings.push((
-        format!("optimization ({})", spec.optimization_fidelity.name()),
-        t.elapsed().as_secs_f64(),
-    ));
-    let chosen = optimization.chosen.as_ref().map(|c| WheelDesign {
-        radius_m: c.radius_m,
-        width_m: c.width_m,
-        grousers: spec.initial.grousers,
-    });
-    let scenarios = if spec.scenarios.enabled {
-        let t = Instant::now();
-        let r = run_scenarios(spec, chosen.as_ref()).map_err(errors::design)?;
-        timings.push(("scenarios".to_string(), t.elapsed().as_secs_f64()));
-        r
-    } else {
-        Vec::new()
-    };
-    let testbed = if spec.testbed.enabled {
-        let t = Instant::now();
-        let r = verify_testbed(spec).map_err(errors::design)?;
-        timings.push(("testbed".to_string(), t.elapsed().as_secs_f64()));
-        Some(r)
-    } else {
-        None
-    };
-    timings.push(("total".to_string(), t_all.elapsed().as_secs_f64()));
-    let opt_wall = timings
-        .iter()
-        .find(|(k, _)| k.starts_with("optimization"))
-        .map_or(0.0, |x| x.1);
-    let outputs = StudyOutputs {
-        spec: spec.clone(),
-        source: inner.loaded.source.display().to_string(),
-        power_by_state,
-        power_curves,
-        initial,
-        sensitivity,
-        optimization: Some(optimization),
-        scenarios,
-        testbed,
-        timings_s: timings,
-        threads,
-        run_id: run_dir.run_id().to_string(),
-        other: None,
-        seed_wheels: Vec::new(),
-        command: rover_io::study::StudyCommand::Study,
-    };
-    write_outputs(out, &outputs, opt_wall).map_err(errors::io)?;
-    drop(run_dir);
-    Ok(summary_json(&outputs))
+    }
+}
+
+impl StudyHooks for PyHooks {
+    fn generation(&mut self, state: &Nsga2State) -> rover_design::Result<()> {
+        let Some(cb) = &self.callback else {
+            return Ok(());
+        };
+        let r = Python::attach(|py| -> PyResult<()> {
+            let opt = Optimizer::with_state(self.study.clone(), state.seed, state.clone())?;
+            cb.call1(py, (opt,))?;
+            Ok(())
+        });
+        r.map_err(|e| self.stop("callback", e))
+    }
+
+    fn evaluate(&mut self, problem: &WheelProblem<'_>, xs: &[Vec<f64>]) -> rover_design::Result<Vec<Evaluation>> {
+        let Some(f) = &self.evaluate else {
+            return Ok(problem.evaluate_batch(xs));
+        };
+        let r = Python::attach(|py| -> PyResult<Vec<Evaluation>> {
+            let out = f.call1(py, (matrix(py, xs, 2)?,))?.into_bound(py);
+            let (fs, gs): (Bound<'_, PyAny>, Bound<'_, PyAny>) = out
+                .extract()
+                .map_err(|_| errors::value("evaluate: expected a pair (F, G) of arrays"))?;
+            evaluations_in(py, &fs, &gs, xs.len(), problem.n_obj(), problem.n_constr())
+        });
+        r.map_err(|e| self.stop("evaluate", e))
+    }
 }
 
 #[derive(Default)]
@@ -725,6 +661,20 @@ pub struct Optimizer {
 }
 
 impl Optimizer {
+    /// An optimizer of `study` with `seed`, at `state`.
+    fn with_state(study: Arc<Inner>, seed: u64, state: Nsga2State) -> PyResult<Optimizer> {
+        let algo = Nsga2::new(study.spec().nsga2.clone()).map_err(errors::design)?;
+        Ok(Optimizer {
+            study,
+            algo,
+            seed,
+            state: std::sync::Mutex::new(Run {
+                state: Some(state),
+                asked: None,
+            }),
+        })
+    }
+
     fn lock(&self) -> std::sync::MutexGuard<'_, Run> {
         self.state.lock().unwrap_or_else(|e| e.into_inner())
     }
@@ -838,12 +788,8 @@ impl Optimizer {
     /// asked again).
     fn load_state(&self, text: &str) -> PyResult<()> {
         let s = state_from_json(text)?;
-        let spec = self.study.spec();
-        if s.problem != "wheel-design" || !s.params.same_operators(&spec.nsga2) || s.seed != self.seed {
-            return Err(errors::value(
-                "load_state: the state is from another study (seed, operators or problem differ)",
-            ));
-        }
+        check_state(self.study.spec(), self.seed, &s)
+            .map_err(|e| errors::value(format!("load_state: {}", errors::one_line(&e))))?;
         let mut run = self.lock();
         run.state = Some(s);
         run.asked = None;

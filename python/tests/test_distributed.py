@@ -94,6 +94,10 @@ def test_python_m_rover_mdo_study_with_a_scheduler(cluster, tmp_path):
     )
     assert p.returncode == 0, p.stderr
     assert "chosen" in p.stdout and "on 2 Dask workers" in p.stdout
+    # The default study's own objectives, not the seed's two (regression: it printed the
+    # tractive coefficient and the power margin whatever the study optimized).
+    assert "capability" in p.stdout and "mobility mass" in p.stdout, p.stdout
+    assert f"wrote {tmp_path / 'out'}" in p.stdout
     assert (tmp_path / "out" / "report.html").exists()
     import json
 
@@ -132,3 +136,17 @@ def test_unaligned_arrays_are_read_correctly(small_study):
     a = w.equilibrium_batch(48.0, slips)
     b = w.equilibrium_batch(unaligned(np.full(8, 48.0)), unaligned(slips))
     assert same_bits(a["torque_nm"], b["torque_nm"])
+
+
+def test_run_study_on_the_cluster_writes_what_the_in_process_run_writes(client, tmp_path):
+    study = rover_mdo.Study({"optimization": {"pop_size": 12, "n_gen": 3}, "scenarios": {"enabled": False}})
+    local = study.run(tmp_path / "local")
+    seen = []
+    remote = distributed.run_study(study, client, out=str(tmp_path / "remote"), chunk_size=5, callback=lambda o: seen.append(o.generation))
+    drop = ("timings_s", "threads", "run_id")
+    assert {k: v for k, v in remote.items() if k not in drop} == {k: v for k, v in local.items() if k not in drop}
+    assert seen == [1, 2, 3]
+    for name in ("population.csv", "pareto_front.csv"):
+        rows = lambda d: [l for l in (d / name).read_text().splitlines() if not l.startswith("# wall")]
+        assert rows(tmp_path / "remote") == rows(tmp_path / "local"), name
+    assert (tmp_path / "remote" / "checkpoint.json").is_file()

@@ -86,7 +86,7 @@ def test_the_whole_study_from_python_writes_what_rover_mdo_study_writes(cli, tmp
     f.write_text(text)
     code, _, err = cli("study", f, "--quick", "--no-compare", "--out", tmp_path / "cli", "--quiet")
     assert code == 0, err
-    summary = rover_mdo.Study(f, quick=True).run(str(tmp_path / "py"))
+    summary = rover_mdo.Study(f, quick=True).run(str(tmp_path / "py"), compare=False)
     cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
     for k in ("timings_s", "threads", "run_id"):
         summary.pop(k), cli_summary.pop(k)
@@ -149,3 +149,98 @@ def test_pymoo_nsga2_and_our_nsga2_reach_the_same_hypervolume(small_study):
     # range plus 1 % (two seed-to-seed spreads of a 50 x 10 run on a two-variable problem).
     print(f"hypervolume medians: rover-mdo {ours:.4f}, pymoo {theirs:.4f}, spread {spread:.4f}")
     assert abs(ours - theirs) <= spread + 0.01 * max(ours, theirs), (score, ours, theirs)
+
+
+def comparable(summary):
+    """summary.json without what differs between two runs of one study: the run id, the
+    timings and the worker threads."""
+    return {k: v for k, v in summary.items() if k not in ("timings_s", "threads", "run_id")}
+
+
+def files(d):
+    """Every file a run wrote, relative to its folder."""
+    d = pathlib.Path(d)
+    return sorted(str(p.relative_to(d)) for p in d.rglob("*") if p.is_file())
+
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("source", [None, ROOT / "examples" / "study.toml"], ids=["default", "example"])
+def test_study_run_writes_the_summary_of_rover_mdo_study(cli, tmp_path, source):
+    # The whole study, every stage: the same summary.json, checkpoint and plots as the command
+    # line's, the run id and the timings aside.
+    args = ["study"] + ([source] if source else []) + ["--out", tmp_path / "cli", "--quiet"]
+    code, _, err = cli(*args)
+    assert code == 0, err
+    study = rover_mdo.Study(str(source)) if source else rover_mdo.Study()
+    summary = study.run(tmp_path / "py")
+    cli_summary = json.loads((tmp_path / "cli" / "summary.json").read_text())
+    assert comparable(summary) == comparable(cli_summary)
+    assert comparable(json.loads((tmp_path / "py" / "summary.json").read_text())) == comparable(cli_summary)
+    assert summary["formulations"][1]["formulation"] != summary["formulation"]  # the other one ran
+    assert files(tmp_path / "py") == files(tmp_path / "cli")
+    assert "checkpoint.json" in files(tmp_path / "py") and "plots/seed_f2_f1.svg" in files(tmp_path / "py")
+    for name in ("pareto_front.csv", "scenarios.csv", "population.csv"):
+        py = [l for l in (tmp_path / "py" / name).read_text().splitlines() if not l.startswith("# wall")]
+        cl = [l for l in (tmp_path / "cli" / name).read_text().splitlines() if not l.startswith("# wall")]
+        assert py == cl, name
+
+
+def test_a_quick_run_writes_into_its_own_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    study = rover_mdo.Study(SMALL, quick=True)
+    assert study.out_dir == str(pathlib.Path("results") / "quick")
+    study.run(compare=False)
+    assert (tmp_path / "results" / "quick" / "summary.json").is_file()
+    assert not (tmp_path / "results" / "summary.json").exists()
+
+
+def test_regression_the_chosen_design_names_the_studys_own_objectives():
+    # opt.result()["chosen"] gave the two seed objectives only, not the default study's
+    # capability and mobility mass.
+    study = rover_mdo.Study({"optimization": {"pop_size": 12, "n_gen": 2}})
+    assert study.objectives == ["capability", "power_margin_w", "mobility_mass_kg"]
+    opt = study.optimizer()
+    while not opt.done:
+        opt.tell(*study.evaluate(opt.ask()))
+    r = opt.result()
+    assert r["objectives"] == study.objectives
+    for name in study.objectives:
+        assert name in r["chosen"] and name in r["front"], name
+    # Each is the natural-sign objective of the front: F holds its negative when maximised.
+    front_f = np.column_stack([r["front"][n] * (-1 if m else 1) for n, m in zip(study.objectives, study.maximised)])
+    f, _ = study.evaluate(np.column_stack([r["front"]["radius_m"], r["front"]["width_m"]]))
+    assert same_bits(front_f, f)
+
+
+def test_run_resumes_its_checkpoint_and_refuses_another_studys(tmp_path):
+    study = rover_mdo.Study(SMALL)
+    first = study.run(tmp_path, compare=False)
+    again = study.run(tmp_path, compare=False, resume=True)
+    assert comparable(again) == comparable(first)
+    other = rover_mdo.Study({**SMALL, "seed": 99})
+    with pytest.raises(ValueError, match="another study"):
+        other.run(tmp_path, compare=False, resume=True)
+
+
+def test_run_with_an_evaluation_hook_equals_the_in_process_run(tmp_path, small_study):
+    calls = []
+
+    def evaluate(x):
+        calls.append(len(x))
+        return small_study.evaluate(x, threads=1)
+
+    generations = []
+    a = small_study.run(tmp_path / "a", compare=False)
+    b = small_study.run(tmp_path / "b", compare=False, evaluate=evaluate, callback=lambda o: generations.append(o.generation))
+    assert comparable(a) == comparable(b)
+    assert calls == [small_study.pop_size] * small_study.n_gen
+    assert generations == list(range(1, small_study.n_gen + 1))
+    assert (tmp_path / "a" / "checkpoint.json").read_text().split('"run"')[0] == (tmp_path / "b" / "checkpoint.json").read_text().split('"run"')[0]
+
+    def broken(x):
+        raise KeyError("the cluster is gone")
+
+    with pytest.raises(KeyError, match="the cluster is gone"):
+        small_study.run(tmp_path / "c", compare=False, evaluate=broken)
