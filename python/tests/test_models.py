@@ -52,6 +52,41 @@ def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
         rover_mdo.simulate(tmp_path / "nope.toml")
 
 
+def test_regression_simulate_honours_rocks_and_rut_memory(cli, tmp_path):
+    """`simulate("run.toml")` once dropped the file's rocks and rut memory without a word;
+    the command line and Python now build the run in one place and give the same summary."""
+    sc = tmp_path / "run.toml"
+    sc.write_text('rocks = 0.05\nseed = 3\nrut_memory = true\nspeed_m_s = 0.05\nduration_s = 12.0\n')
+    code, _, err = cli("simulate", sc, "--summary-json", tmp_path / "s.json", "--quiet")
+    assert code == 0, err
+    ref = json.loads((tmp_path / "s.json").read_text())
+    r = rover_mdo.simulate(sc)
+    assert r["summary"] == ref
+    # Both keys take effect: without them the run differs.
+    plain = rover_mdo.simulate(speed_m_s=0.05, duration_s=12.0)
+    no_rut = rover_mdo.simulate(sc, rut_memory=False)
+    assert plain["summary"] != ref and no_rut["summary"] != ref
+    assert "w0_rock_force_n" in r["timeseries"] and "w3_contact_angle_rad" in r["timeseries"]
+    # A keyword set to None is not given.
+    assert rover_mdo.simulate(sc, rocks=None)["summary"] == ref
+
+
+def test_a_scenario_key_without_effect_is_an_error_naming_it(tmp_path):
+    with pytest.raises(ValueError, match="rocks_k"):
+        rover_mdo.simulate(rocks_k=0.1)
+    with pytest.raises(ValueError, match="seed"):
+        rover_mdo.simulate(seed=3, duration_s=5.0)
+    with pytest.raises(ValueError, match=r"rocks.*\(0, 0.5\]"):
+        rover_mdo.simulate(rocks=0.7)
+    sc = tmp_path / "run.toml"
+    sc.write_text('preset = "flat"\nseed = 3\n')
+    with pytest.raises(ValueError, match=r"run.toml: line 2: seed"):
+        rover_mdo.simulate(sc)
+    # Rocks from the file with a seed from the keywords are honoured.
+    sc.write_text("rocks = 0.01\nduration_s = 2.0\n")
+    assert rover_mdo.simulate(sc, seed=3)["summary"]["duration_s"] == 2.0
+
+
 def read(name):
     with open(DATA / name) as f:
         rows = list(csv.DictReader(l for l in f if not l.startswith("#")))

@@ -155,6 +155,114 @@ fn drives_across_an_esri_ascii_dem() {
     assert!(v["cross_track_max_m"].as_f64().unwrap() < 0.01, "{v}");
 }
 
+/// An ESRI grid of `nc` × `nr` nodes, 0.1 m apart, level.
+fn level_dem(path: &std::path::Path, nc: usize, nr: usize) {
+    let mut text = format!("ncols {nc}\nnrows {nr}\nxllcorner 0\nyllcorner 0\ncellsize 0.1\n");
+    for _ in 0..nr {
+        text.push_str(&vec!["0"; nc].join(" "));
+        text.push('\n');
+    }
+    std::fs::write(path, text).unwrap();
+}
+
+/// Regression: a run on a DEM printed and wrote `scenario flat`, the preset it took its
+/// timing from; it is named after the DEM's file now.
+#[test]
+fn regression_sim_on_a_dem_is_named_after_the_map() {
+    let d = scratch_dir("dem-name");
+    let dem = d.join("site.asc");
+    level_dem(&dem, 61, 31);
+    let json = d.join("s.json");
+    let (ok, out, err) = run(&[
+        "sim",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--duration-s",
+        "5",
+        "--summary-json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["scenario"], "site.asc");
+    let line = out
+        .lines()
+        .map(str::trim_start)
+        .find(|l| l.starts_with("scenario "))
+        .unwrap();
+    assert!(line.contains("site.asc") && !line.contains("flat"), "{line}");
+}
+
+/// Regression: a run that reached the map's edge failed and wrote nothing. On a level
+/// 6 m × 3 m map (path from x = 0.6 m to 5.4 m, crossed in 96 s) a 300 s run stops where the
+/// front wheels reach the east edge, near t = 103 s, writes its outputs and says why.
+#[test]
+fn regression_a_run_reaching_the_map_edge_writes_its_outputs_with_a_note() {
+    let d = scratch_dir("dem-edge");
+    let dem = d.join("small.asc");
+    level_dem(&dem, 61, 31);
+    let out = d.join("out");
+    let (ok, _, err) = run(&[
+        "sim",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--duration-s",
+        "300",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("note:") && err.contains("edge of the map") && err.contains("off the map"),
+        "{err}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(v["stopped"], "map_edge", "{v}");
+    let t = v["stopped_at_s"].as_f64().unwrap();
+    assert!(t > 95.0 && t < 110.0 && v["duration_s"].as_f64() == Some(t), "{v}");
+    assert!(v["stop_note"].as_str().unwrap().contains("wheel"), "{v}");
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let last = csv.lines().last().unwrap();
+    assert_eq!(last.split(',').next().unwrap().parse::<f64>().unwrap(), t);
+}
+
+/// A key the run would not honour is an error naming it, in a file (with its line) and
+/// as a flag: a seed with nothing to seed, a sloped preset on a DEM, an unknown key.
+#[test]
+fn a_scenario_key_without_effect_is_an_error_naming_it() {
+    let d = scratch_dir("no-effect");
+    let out = d.join("out");
+    let out = out.to_str().unwrap();
+    let sc = write_scenario(&d, "preset = \"flat\"\nseed = 3\n");
+    let (ok, _, err) = run(&["simulate", sc.to_str().unwrap(), "--out", out]);
+    assert!(
+        !ok && err.contains("seed") && err.contains("line 2") && err.contains("run.toml"),
+        "{err}"
+    );
+    let (ok, _, err) = run(&["sim", "--seed", "3", "--duration-s", "5", "--quiet"]);
+    assert!(!ok && err.contains("seed") && err.contains("seeds nothing"), "{err}");
+    // The seed with rocks from the file and the flag together is honoured.
+    let sc = write_scenario(&d, "rocks = 0.01\nduration_s = 5.0\n");
+    let (ok, _, err) = run(&["simulate", sc.to_str().unwrap(), "--seed", "3", "--quiet"]);
+    assert!(ok, "{err}");
+    let dem = d.join("site.asc");
+    level_dem(&dem, 61, 31);
+    let (ok, _, err) = run(&[
+        "sim",
+        "--dem",
+        dem.to_str().unwrap(),
+        "--scenario",
+        "climb-7",
+        "--quiet",
+    ]);
+    assert!(!ok && err.contains("preset") && err.contains("ignored"), "{err}");
+    let sc = write_scenario(&d, "rut_memory = true\nrock = 0.01\n");
+    let (ok, _, err) = run(&["simulate", sc.to_str().unwrap(), "--out", out]);
+    assert!(!ok && err.contains("rock") && err.contains("line 2"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
+
 /// A scenario file the test writes itself, with a rover file beside it (relative path).
 fn write_scenario(d: &std::path::Path, body: &str) -> PathBuf {
     std::fs::write(

@@ -1,6 +1,8 @@
-//! Scenario files (TOML) for `rover-mdo simulate SCENARIO.toml`: the run the `sim` flags
-//! describe, written down. Every key is optional and mirrors the flag of the same name
-//! (`docs/dynamics.md`); flags given on the command line override the file.
+//! Scenario files (TOML) for `rover-mdo simulate SCENARIO.toml` and `rover_mdo.simulate`:
+//! the run the `sim` flags describe, written down. Every key is optional and mirrors the flag
+//! of the same name (`docs/dynamics.md`); flags given on the command line (keyword arguments
+//! in Python) override the file ([`ScenarioFile::overridden_by`]), and
+//! [`ScenarioFile::build`] (`sim_run.rs`) makes the run of the result, the same for both.
 //!
 //! ```toml
 //! preset = "side-2.2"               # flat | climb-2.2 | descend-2.2 | side-2.2 | climb-7
@@ -11,15 +13,18 @@
 //! terrain = "craters"               # plane | craters, or dem = "site.asc"
 //! seed = 7                          # of the generated craters and rocks (ChaCha8)
 //! rocks = 0.02                      # rigid rocks: Golombek–Rapp rock abundance k, (0, 0.5]
+//! rut_memory = true                 # rear wheels run in the ruts of the wheels ahead
 //! duration_s = 120.0
 //! dt_s = 0.05
-//! slip = 0.2                        # held slip (the seed's drive), or speed_m_s = 0.05 (free rover)
+//! slip = 0.2                        # held slip (the seed's drive) at speed_m_s (default 0.05)
+//! speed_m_s = 0.05                  # alone, without slip: a free rover at that speed
 //! output_every_s = 1.0
 //! ```
 //!
 //! Unknown keys and wrong types are parse errors naming the key, line and column; values out
-//! of range and keys that exclude each other are errors naming the key, its line, the value
-//! and the valid range.
+//! of range, keys that exclude each other and keys that would have no effect (a `seed` with
+//! nothing generated, a sloped `preset` on a DEM) are errors naming the key, its line, the
+//! value and the valid range.
 
 use crate::error::{IoError, Result, parse_toml, read_text};
 use crate::rover_file::key_line;
@@ -31,6 +36,15 @@ use std::path::{Path, PathBuf};
 
 /// Names accepted by the `terrain` key.
 pub const TERRAIN_NAMES: &[&str] = &["plane", "craters"];
+
+/// The preset of a scenario that names none.
+pub const DEFAULT_PRESET: &str = "flat";
+
+/// The held slip of a scenario that sets no drive (the seed's) \[-\].
+pub const DEFAULT_SLIP: f64 = 0.2;
+
+/// The body speed of a scenario that gives none (the seed's) \[m/s\].
+pub const DEFAULT_SPEED_M_S: f64 = 0.05;
 
 /// A scenario file. Paths are as written until [`load_scenario_file`] makes them relative
 /// to the file's directory.
@@ -45,7 +59,7 @@ pub struct ScenarioFile {
     pub wheel_radius_m: Option<f64>,
     /// Width of the replacement smooth wheel \[m\] (with `wheel_radius_m`).
     pub wheel_width_m: Option<f64>,
-    /// Soil preset.
+    /// Soil preset (case-insensitive), or the path of a soil file.
     pub soil: Option<String>,
     /// Soil file; exclusive with `soil`.
     pub soil_file: Option<PathBuf>,
@@ -53,21 +67,89 @@ pub struct ScenarioFile {
     pub dem: Option<PathBuf>,
     /// Generated terrain (`TERRAIN_NAMES`).
     pub terrain: Option<String>,
-    /// Seed of the generated terrain.
+    /// Seed of the generated terrain and rocks; only with `terrain = "craters"` or `rocks`.
     pub seed: Option<u64>,
     /// Rigid rocks on the ground: the rock abundance k of Golombek & Rapp (1997), the
     /// fraction of the area covered by rocks, in (0, 0.5].
     pub rocks: Option<f64>,
+    /// Rut memory: each rear wheel runs in the rut of the wheel ahead on its side (Wong's
+    /// unload–reload law, docs/wheel.md); default off.
+    pub rut_memory: Option<bool>,
     /// Rover time to simulate \[s\].
     pub duration_s: Option<f64>,
     /// Time step \[s\].
     pub dt_s: Option<f64>,
-    /// Held slip; exclusive with `speed_m_s`.
+    /// Held slip (the slip hold at `speed_m_s`, default 0.05 m/s).
     pub slip: Option<f64>,
-    /// Commanded speed of a free rover \[m/s\]; exclusive with `slip`.
+    /// Body speed \[m/s\]: that of the slip hold with `slip`, of a free rover without.
     pub speed_m_s: Option<f64>,
     /// Interval of the time-series rows \[s\].
     pub output_every_s: Option<f64>,
+}
+
+/// Where the keys of a scenario were given, to name them in errors.
+#[derive(Clone, Copy)]
+pub enum Origin<'a> {
+    /// A scenario file: its path, and its text for the line of a key.
+    File {
+        /// The file.
+        path: &'a Path,
+        /// Its text.
+        text: &'a str,
+    },
+    /// Elsewhere (the command line's flags, a function's keyword arguments): the source's
+    /// name in errors and the name each key goes by there.
+    Named {
+        /// The source (`command line`, `simulate()`).
+        source: &'a str,
+        /// The name of a key there (`preset` → `--scenario`).
+        name: fn(&str) -> String,
+    },
+}
+
+impl Origin<'_> {
+    /// A key's value is wrong: `message` says how.
+    pub fn value(&self, key: &str, message: String) -> IoError {
+        match *self {
+            Origin::File { path, text } => IoError::Value {
+                path: path.to_path_buf(),
+                line: key_line(text, &[key]),
+                key: key.into(),
+                message,
+            },
+            Origin::Named { source, name } => IoError::Value {
+                path: source.into(),
+                line: None,
+                key: name(key),
+                message,
+            },
+        }
+    }
+
+    /// A key's value is rejected by the model.
+    pub fn invalid(&self, key: &str, source: PhysicsError) -> IoError {
+        match *self {
+            Origin::File { path, text } => match key_line(text, &[key]) {
+                Some(line) => IoError::InvalidAt {
+                    path: path.to_path_buf(),
+                    line,
+                    key: key.into(),
+                    source,
+                },
+                None => IoError::Invalid {
+                    path: path.to_path_buf(),
+                    source,
+                },
+            },
+            Origin::Named { .. } if key.is_empty() => self.value("scenario", source.to_string()),
+            Origin::Named { .. } => self.value(key, source.to_string()),
+        }
+    }
+}
+
+/// A key by its name in the file.
+fn same_name(key: &str) -> String {
+    key.to_string()
 }
 
 impl ScenarioFile {
@@ -76,28 +158,19 @@ impl ScenarioFile {
         parse_toml(text, path)
     }
 
-    /// Check names, exclusive keys and ranges. `text` is the file's text (for the line of a
-    /// bad key) and `path` names the file in errors. Ranges are those of the simulator
-    /// (`Scenario::validate`, `WheelGeometry::smooth`), over the preset's defaults.
+    /// Check names, exclusive keys, ranges and that every key has an effect. `text` is the
+    /// file's text (for the line of a bad key) and `path` names the file in errors.
     pub fn check(&self, text: &str, path: &Path) -> Result<()> {
-        let value = |key: &str, message: String| IoError::Value {
-            path: path.to_path_buf(),
-            line: key_line(text, &[key]),
-            key: key.into(),
-            message,
-        };
-        let invalid = |key: &str, source: PhysicsError| match key_line(text, &[key]) {
-            Some(line) => IoError::InvalidAt {
-                path: path.to_path_buf(),
-                line,
-                key: key.into(),
-                source,
-            },
-            None => IoError::Invalid {
-                path: path.to_path_buf(),
-                source,
-            },
-        };
+        self.check_in(&Origin::File { path, text })
+    }
+
+    /// [`check`](Self::check) with the keys named as `origin` says: the values
+    /// ([`check_values`](Self::check_values)), then the keys together — those that exclude
+    /// each other, those that would have no effect, and the scenario's ranges
+    /// (`Scenario::validate`, over the preset's defaults).
+    pub fn check_in(&self, origin: &Origin) -> Result<()> {
+        self.check_values(origin)?;
+        let value = |key: &str, message: String| origin.value(key, message);
         let exclusive = |a: &str, b: &str, both: bool| {
             if both {
                 Err(value(b, format!("give either {a} or {b}, not both")))
@@ -107,9 +180,46 @@ impl ScenarioFile {
         };
         exclusive("soil", "soil_file", self.soil.is_some() && self.soil_file.is_some())?;
         exclusive("terrain", "dem", self.terrain.is_some() && self.dem.is_some())?;
-        exclusive("slip", "speed_m_s", self.slip.is_some() && self.speed_m_s.is_some())?;
-        let preset = self.preset.as_deref().unwrap_or("flat");
-        if !SCENARIO_PRESETS.contains(&preset) {
+        let preset = self.preset.as_deref().unwrap_or(DEFAULT_PRESET);
+        if self.dem.is_some() && preset != DEFAULT_PRESET {
+            return Err(value(
+                "preset",
+                format!(
+                    "{preset:?}: on a DEM the map is the ground, and the preset's slope would be ignored; \
+                     use {DEFAULT_PRESET:?} (the site, Sun and timing of every preset) or leave preset out"
+                ),
+            ));
+        }
+        if let Some(seed) = self.seed
+            && self.rocks.is_none()
+            && self.terrain.as_deref() != Some("craters")
+        {
+            return Err(value(
+                "seed",
+                format!(
+                    "seed = {seed} seeds nothing here: it seeds terrain = \"craters\" and rocks, and neither is given"
+                ),
+            ));
+        }
+        match (self.wheel_radius_m, self.wheel_width_m) {
+            (Some(_), None) => return Err(value("wheel_radius_m", "needs wheel_width_m as well".into())),
+            (None, Some(_)) => return Err(value("wheel_width_m", "needs wheel_radius_m as well".into())),
+            _ => {}
+        }
+        let (mut sc, _) = Scenario::preset(preset).map_err(|e| origin.invalid("preset", e))?;
+        sc.override_timing(self.duration_s, self.dt_s, self.output_every_s);
+        sc.drive = self.drive();
+        sc.validate().map_err(|e| scenario_error(origin, e))
+    }
+
+    /// The checks of each key's value on its own: the preset and terrain names, the rock
+    /// abundance, the replacement wheel. For keys that override others (the command line's
+    /// flags), whose combination is checked once merged.
+    pub fn check_values(&self, origin: &Origin) -> Result<()> {
+        let value = |key: &str, message: String| origin.value(key, message);
+        if let Some(preset) = self.preset.as_deref()
+            && !SCENARIO_PRESETS.contains(&preset)
+        {
             return Err(value(
                 "preset",
                 format!(
@@ -132,40 +242,67 @@ impl ScenarioFile {
                 format!("rocks = {k}: the rock abundance must be in (0, 0.5]"),
             ));
         }
-        match (self.wheel_radius_m, self.wheel_width_m) {
-            (Some(r), Some(b)) => {
-                WheelGeometry::smooth(r, b).map_err(|e| {
-                    let key = if matches!(&e, PhysicsError::OutOfRange { field, .. } if field == "width_m") {
-                        "wheel_width_m"
-                    } else {
-                        "wheel_radius_m"
-                    };
-                    invalid(key, e)
-                })?;
-            }
-            (Some(_), None) => return Err(value("wheel_radius_m", "needs wheel_width_m as well".into())),
-            (None, Some(_)) => return Err(value("wheel_width_m", "needs wheel_radius_m as well".into())),
-            (None, None) => {}
+        if let (Some(r), Some(b)) = (self.wheel_radius_m, self.wheel_width_m) {
+            WheelGeometry::smooth(r, b).map_err(|e| {
+                let key = if matches!(&e, PhysicsError::OutOfRange { field, .. } if field == "width_m") {
+                    "wheel_width_m"
+                } else {
+                    "wheel_radius_m"
+                };
+                origin.invalid(key, e)
+            })?;
         }
-        let (mut sc, _) = Scenario::preset(preset).map_err(|e| invalid("preset", e))?;
-        sc.override_timing(self.duration_s, self.dt_s, self.output_every_s);
-        sc.drive = match self.speed_m_s {
-            Some(v) => Drive::Speed { speed_m_s: v },
-            None => Drive::Slip {
-                slip: self.slip.unwrap_or(0.2),
-                speed_m_s: 0.05,
-            },
-        };
-        sc.validate().map_err(|e| {
-            let field = match &e {
-                PhysicsError::OutOfRange { field, .. } | PhysicsError::Inconsistent { field, .. } => field.clone(),
-                _ => String::new(),
-            };
-            invalid(&field, e)
-        })
+        Ok(())
     }
 
-    /// Make the relative paths of the file relative to `dir` (the file's directory).
+    /// The drive the keys describe: the slip hold at `slip` (default 0.2) and `speed_m_s`
+    /// (default 0.05 m/s), or, with `speed_m_s` alone, a free rover at that speed.
+    pub fn drive(&self) -> Drive {
+        match (self.slip, self.speed_m_s) {
+            (None, Some(v)) => Drive::Speed { speed_m_s: v },
+            (slip, speed) => Drive::Slip {
+                slip: slip.unwrap_or(DEFAULT_SLIP),
+                speed_m_s: speed.unwrap_or(DEFAULT_SPEED_M_S),
+            },
+        }
+    }
+
+    /// These keys with those `over` gives in their place, as the command line's flags and
+    /// Python's keyword arguments override a file. Keys that exclude each other go
+    /// together: a soil (`soil`, `soil_file`), a ground (`dem`, `terrain`) and a drive
+    /// (`slip`, `speed_m_s`) given in `over` replace the file's whole.
+    pub fn overridden_by(&self, over: &ScenarioFile) -> ScenarioFile {
+        let mut f = self.clone();
+        macro_rules! each {
+            ($($k:ident),*) => { $( if over.$k.is_some() { f.$k = over.$k.clone(); } )* };
+        }
+        each!(
+            preset,
+            rover_file,
+            wheel_radius_m,
+            wheel_width_m,
+            seed,
+            rocks,
+            rut_memory,
+            duration_s,
+            dt_s,
+            output_every_s
+        );
+        macro_rules! group {
+            ($($k:ident),*) => {
+                if false $(|| over.$k.is_some())* {
+                    $( f.$k = over.$k.clone(); )*
+                }
+            };
+        }
+        group!(soil, soil_file);
+        group!(dem, terrain);
+        group!(slip, speed_m_s);
+        f
+    }
+
+    /// Make the relative paths of the file relative to `dir` (the file's directory): the
+    /// rover file, soil file and DEM, and a `soil` that names no preset.
     pub fn relative_to(mut self, dir: &Path) -> ScenarioFile {
         for p in [&mut self.rover_file, &mut self.soil_file, &mut self.dem]
             .into_iter()
@@ -175,7 +312,31 @@ impl ScenarioFile {
                 *p = dir.join(&*p);
             }
         }
+        if let Some(s) = &mut self.soil
+            && rover_physics::soil::preset(&s.to_ascii_lowercase()).is_none()
+            && Path::new(s.as_str()).is_relative()
+        {
+            *s = dir.join(&*s).to_string_lossy().into_owned();
+        }
         self
+    }
+}
+
+/// An error of `Scenario::validate`, located at the key of the field it names.
+pub(crate) fn scenario_error(origin: &Origin, e: PhysicsError) -> IoError {
+    let field = match &e {
+        PhysicsError::OutOfRange { field, .. } | PhysicsError::Inconsistent { field, .. } => field.clone(),
+        _ => String::new(),
+    };
+    origin.invalid(&field, e)
+}
+
+/// The checks of keys given as themselves (by name, in no file): [`ScenarioFile::check_in`]
+/// with [`Origin::Named`] and the names of the file.
+pub fn named(source: &str) -> Origin<'_> {
+    Origin::Named {
+        source,
+        name: same_name,
     }
 }
 
@@ -239,11 +400,92 @@ mod tests {
 
     #[test]
     fn exclusive_and_paired_keys() {
-        let e = check("slip = 0.2\nspeed_m_s = 0.05\n").unwrap_err();
-        assert!(e.contains("line 2") && e.contains("not both"), "{e}");
         let e = check("dem = \"a.asc\"\nterrain = \"plane\"\n").unwrap_err();
         assert!(e.contains("dem") && e.contains("not both"), "{e}");
         let e = check("wheel_radius_m = 0.06\n").unwrap_err();
         assert!(e.contains("wheel_width_m"), "{e}");
+    }
+
+    /// Slip and speed together are the slip hold at that speed; speed alone a free rover.
+    #[test]
+    fn slip_and_speed_give_the_drive() {
+        let f = check("slip = 0.3\nspeed_m_s = 0.1\n").unwrap();
+        assert_eq!(
+            f.drive(),
+            Drive::Slip {
+                slip: 0.3,
+                speed_m_s: 0.1
+            }
+        );
+        let f = check("speed_m_s = 0.1\n").unwrap();
+        assert_eq!(f.drive(), Drive::Speed { speed_m_s: 0.1 });
+        assert_eq!(
+            ScenarioFile::default().drive(),
+            Drive::Slip {
+                slip: 0.2,
+                speed_m_s: 0.05
+            }
+        );
+    }
+
+    /// A key that would change nothing is an error naming it: a seed with nothing to seed,
+    /// a sloped preset on a DEM (whose map is the ground).
+    #[test]
+    fn keys_without_effect_are_errors_naming_them() {
+        let e = check("preset = \"flat\"\nseed = 3\n").unwrap_err();
+        assert!(
+            e.contains("line 2") && e.contains("seed") && e.contains("seeds nothing"),
+            "{e}"
+        );
+        assert!(check("seed = 3\nrocks = 0.01\n").is_ok());
+        assert!(check("seed = 3\nterrain = \"craters\"\n").is_ok());
+        let e = check("preset = \"climb-7\"\ndem = \"a.asc\"\n").unwrap_err();
+        assert!(
+            e.contains("line 1") && e.contains("preset") && e.contains("ignored"),
+            "{e}"
+        );
+        assert!(check("preset = \"flat\"\ndem = \"a.asc\"\n").is_ok());
+    }
+
+    /// Overrides replace key by key, and the keys that exclude each other as a group.
+    #[test]
+    fn overrides_replace_keys_and_groups() {
+        let file = check("soil = \"kls1\"\ndem = \"a.asc\"\nslip = 0.3\nduration_s = 20.0\nrocks = 0.01\n").unwrap();
+        let over = ScenarioFile {
+            soil_file: Some("s.toml".into()),
+            terrain: Some("craters".into()),
+            speed_m_s: Some(0.1),
+            duration_s: Some(5.0),
+            ..ScenarioFile::default()
+        };
+        let f = file.overridden_by(&over);
+        assert_eq!((f.soil, f.soil_file), (None, Some(PathBuf::from("s.toml"))));
+        assert_eq!((f.dem, f.terrain.as_deref()), (None, Some("craters")));
+        assert_eq!((f.slip, f.speed_m_s), (None, Some(0.1)));
+        assert_eq!((f.duration_s, f.rocks), (Some(5.0), Some(0.01)));
+        assert_eq!(file.overridden_by(&ScenarioFile::default()), file);
+    }
+
+    /// Keys given by name elsewhere are named as their source names them.
+    #[test]
+    fn keys_named_elsewhere_are_named_there() {
+        let f = ScenarioFile {
+            rocks: Some(0.7),
+            ..ScenarioFile::default()
+        };
+        let e = f
+            .check_in(&Origin::Named {
+                source: "command line",
+                name: |k| format!("--{}", k.replace('_', "-")),
+            })
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("command line: --rocks:") && e.contains("(0, 0.5]"), "{e}");
+        let f = ScenarioFile {
+            dt_s: Some(0.5),
+            ..ScenarioFile::default()
+        };
+        let e = f.check_in(&named("simulate()")).unwrap_err().to_string();
+        assert!(e.starts_with("simulate(): dt_s:") && e.contains("0.5"), "{e}");
     }
 }

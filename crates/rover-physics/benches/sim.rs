@@ -5,7 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use rover_physics::rover::RoverParams;
 use rover_physics::sim::{Scenario, simulate};
-use rover_physics::wheel::{ContactParams, WheelTerrain};
+use rover_physics::wheel::ContactParams;
 use std::hint::black_box;
 use std::time::Duration;
 
@@ -13,15 +13,21 @@ fn bench(c: &mut Criterion) {
     let rover = RoverParams::reference().build().unwrap();
     let (sc, ground) = Scenario::preset("flat").unwrap();
     let soil = rover_physics::soil::preset("kls1").unwrap();
-    let wt = WheelTerrain::new(rover.params().wheel, soil, ContactParams::default(), sc.gravity_m_s2).unwrap();
     let mut g = c.benchmark_group("sim");
     g.sample_size(20).measurement_time(Duration::from_secs(10));
     g.bench_function("flat_preset_600s", |b| {
         b.iter(|| {
             black_box(
-                simulate(&rover, &wt, &ground, black_box(&sc), &mut |_| {})
-                    .unwrap()
-                    .summary,
+                simulate(
+                    &rover,
+                    &soil,
+                    ContactParams::default(),
+                    &ground,
+                    black_box(&sc),
+                    &mut |_| {},
+                )
+                .unwrap()
+                .summary,
             )
         })
     });
@@ -36,9 +42,16 @@ fn bench(c: &mut Criterion) {
     g.bench_function("wavy_dem_600s", |b| {
         b.iter(|| {
             black_box(
-                simulate(&rover, &wt, &wavy, black_box(&sc), &mut |_| {})
-                    .unwrap()
-                    .summary,
+                simulate(
+                    &rover,
+                    &soil,
+                    ContactParams::default(),
+                    &wavy,
+                    black_box(&sc),
+                    &mut |_| {},
+                )
+                .unwrap()
+                .summary,
             )
         })
     });

@@ -90,8 +90,8 @@ proptest! {
         let (mut sc, plane) = Scenario::preset(rover_physics::sim::SCENARIO_PRESETS[preset_ix]).unwrap();
         sc.drive = if free { Drive::Speed { speed_m_s: speed } } else { Drive::Slip { slip, speed_m_s: speed } };
         sc.override_timing(Some(4.0), Some(dt), Some(1.0f64.max(dt)));
-        let wt = WheelTerrain::new(wheel, preset(PRESET_NAMES[soil_ix]).unwrap(), ContactParams::default(), sc.gravity_m_s2).unwrap();
-        match simulate(&rover, &wt, &plane, &sc, &mut |_| {}) {
+        let soil = preset(PRESET_NAMES[soil_ix]).unwrap();
+        match simulate(&rover, &soil, ContactParams::default(), &plane, &sc, &mut |_| {}) {
             Ok(out) => {
                 let s = &out.summary;
                 prop_assert!(finite(&[s.tractive_coefficient_mean, s.power_used_mean_w, s.power_margin_w, s.sinkage_max_m, s.torque_mean_nm]));

@@ -168,3 +168,40 @@ fn the_same_scenario_twice_gives_bit_identical_outputs() {
     };
     assert_eq!(bits(&a), bits(&b));
 }
+
+/// Regression: a rover that stalled kept simulating every remaining step. The free
+/// reference rover on KLS-1 still climbs 35° (at slip 0.92), but not 40°: its wheels spin at
+/// slip 1 while it creeps back at ~5 mm/s. It has stopped for good as soon as the watch
+/// begins (t = 5 s), and the run ends `STALL_S` later, the summary saying so.
+#[test]
+fn regression_a_stalled_rover_ends_the_run() {
+    use rover_physics::sim::{Plane, STALL_S, Stop};
+    let (rover, wt, mut sc, _) = shortened("flat", 300.0, 5.0);
+    sc.drive = Drive::Speed { speed_m_s: 0.05 };
+    // Steering held (no yaw-rate command) so that the rover does not turn downhill.
+    sc.controller.max_yaw_rate_rad_s = 1e-9;
+    let steep = Plane::inclined(40f64.to_radians(), std::f64::consts::FRAC_PI_2).unwrap();
+    let out = run(&rover, &wt, &steep, &sc);
+    let s = &out.summary;
+    eprintln!(
+        "40° climb: stopped {:?} at {:?} s, {:?} m; ends at {} s after {} steps; distance {} m, mean speed {} m/s, slip {}; {:?}",
+        s.stopped,
+        s.stopped_at_s,
+        s.stopped_at_m,
+        s.duration_s,
+        s.steps,
+        s.distance_m,
+        s.mean_speed_m_s,
+        s.slip_mean,
+        s.stop_note
+    );
+    assert_eq!(s.stopped, Some(Stop::Stalled));
+    assert!(!s.stopped_by_rock);
+    let t = s.stopped_at_s.unwrap();
+    assert!((5.0..60.0).contains(&t), "{t}");
+    let end = out.rows.last().unwrap().t_s;
+    assert!(end >= t + STALL_S && end < t + STALL_S + 2.0 * sc.dt_s, "ends at {end}");
+    assert_eq!((s.duration_s, s.steps), (end, (end / sc.dt_s).round() as usize));
+    assert!(s.stop_note.as_deref().unwrap().contains("stalled"));
+    assert_eq!(s.mission_distance_m, s.distance_m);
+}

@@ -2,7 +2,7 @@
 
 mod sim_common;
 
-use rover_physics::sim::{Drive, WithRocks};
+use rover_physics::sim::{Drive, STALL_S, Stop, WithRocks};
 use rover_physics::terrain::{self, CraterField, GridSpec, HeightMap, Rock};
 use sim_common::{rel, run, shortened};
 
@@ -219,8 +219,11 @@ fn a_step_is_touched_ahead_of_the_axle_and_resists() {
 /// the run ends normally and reports when, where and that a rock stopped it. The rim–rock
 /// friction is 0.3 here: at the default 0.6 the driven front wheel climbs the rock's face
 /// by friction alone (the model has no chassis–rock collision, docs/dynamics.md, limits).
+///
+/// Regression: a rover blocked by a rock simulated every remaining step; the run now ends
+/// once it has stopped for good ([`STALL_S`] after it stopped).
 #[test]
-fn a_rock_larger_than_the_wheel_stops_the_rover_and_is_reported() {
+fn regression_a_rover_blocked_by_a_rock_ends_the_run() {
     let (rover, wt, mut sc, plane) = shortened("flat", 90.0, 5.0);
     sc.drive = Drive::Speed { speed_m_s: 0.05 };
     let rock = Rock {
@@ -250,6 +253,16 @@ fn a_rock_larger_than_the_wheel_stops_the_rover_and_is_reported() {
         );
         let t = s.stopped_at_s.expect("the rover stops");
         assert!(t < 60.0 && s.stopped_by_rock, "{name}");
+        assert_eq!(s.stopped, Some(Stop::Rock), "{name}");
+        assert!(s.stop_note.as_deref().unwrap().contains("against a rock"), "{name}");
+        // The run ends STALL_S after the stop, at the first step past it.
+        let end = out.rows.last().unwrap().t_s;
+        assert!(
+            end >= t + STALL_S && end < t + STALL_S + 2.0 * sc.dt_s,
+            "{name}: ends at {end}"
+        );
+        assert_eq!(s.duration_s, end);
+        assert_eq!(s.mission_distance_m, s.distance_m, "a stopped rover goes no farther");
         let at = s.stopped_at_m.unwrap();
         // The front wheel (0.2 m ahead of the centre) against the rock's near side.
         assert!(at[0] > 1.3 && at[0] < 1.7, "{name}: stopped at x = {}", at[0]);
@@ -303,16 +316,27 @@ fn the_rover_crosses_a_seeded_crater_field() {
     assert_ne!(out.summary, other.summary);
 }
 
-/// Driving off the edge of a map is an error that names the wheel and the map's extent,
-/// not a panic or a silent clamp.
+/// Regression: a run that reached the map's edge failed as a whole and wrote nothing. Now it
+/// ends at the last step with every wheel on the map, and its summary says so, naming the
+/// wheel and the map's extent; the rows run up to there. The map ends at x = 3 m: the front
+/// wheels (0.2 m ahead of the chassis point) reach it with their footprints' front edge
+/// (a wheel radius ahead of the axle) at a chassis x of 3 − 0.2 − 0.045 = 2.755 m.
 #[test]
-fn driving_off_the_map_is_an_error() {
+fn regression_a_run_reaching_the_map_edge_stops_there_with_a_note() {
     let (rover, wt, sc, _) = shortened("flat", 120.0, 20.0);
     let small = terrain::flat(GridSpec::covering(-1.0, -3.0, 4.0, 6.0, 0.25).unwrap(), 0.0).unwrap();
-    let e = rover_physics::sim::simulate(&rover, &wt, &small, &sc, &mut |_| {})
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("off the map") && e.contains("wheel"), "{e}");
+    let out = run(&rover, &wt, &small, &sc);
+    let s = &out.summary;
+    assert_eq!(s.stopped, Some(Stop::MapEdge));
+    let note = s.stop_note.as_deref().unwrap();
+    assert!(note.contains("off the map") && note.contains("wheel"), "{note}");
+    let t = s.stopped_at_s.unwrap();
+    let last = out.rows.last().unwrap();
+    assert!(t < 120.0 && s.duration_s == t && last.t_s == t, "{t} {}", s.duration_s);
+    assert_eq!(s.steps, (t / sc.dt_s).round() as usize);
+    let x = last.pos_m[0];
+    assert!(x > 2.7 && x < 2.755, "stopped at x = {x}");
+    assert_eq!(s.stopped_at_m.unwrap()[0], x);
 }
 
 /// The rim contact is continuous as a wheel rolls across cell edges: moving the reference

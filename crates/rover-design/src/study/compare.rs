@@ -64,8 +64,7 @@ pub fn run_scenarios(spec: &StudySpec, chosen: Option<&WheelDesign>) -> Result<V
         .map(|(rover, design, platform, sc, plane)| {
             let run = || -> std::result::Result<sim::Output, PhysicsError> {
                 let rp = rover_params(&platform, spec.solar.panel, &design)?.build()?;
-                let wt = WheelTerrain::new(rp.params().wheel, spec.soil.clone(), spec.contact, sc.gravity_m_s2)?;
-                sim::simulate(&rp, &wt, &plane, &sc, &mut |_| {})
+                sim::simulate(&rp, &spec.soil, spec.contact, &plane, &sc, &mut |_| {})
             };
             let out = run();
             let (track_m, cross_track_m) = match &out {

@@ -9,7 +9,6 @@ use crate::error::Result;
 use rover_physics::PhysicsError;
 use rover_physics::rover::RoverParams;
 use rover_physics::sim::{self, Path, Plane, Scenario, Sun};
-use rover_physics::wheel::WheelTerrain;
 
 /// One design in one state, whatever the fidelity.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -455,16 +454,11 @@ impl DesignEvaluator {
         let mut params = rover_params(&platform, d.panel, design)?;
         params.wheel_mass_kg = op.wheel_mass_kg + op.drive_mass_kg;
         let rover = params.build()?;
-        let wt = WheelTerrain::new(
-            rover.params().wheel,
-            self.ctx.soil.clone(),
-            self.ctx.contact_for(k),
-            self.ctx.platform.gravity_m_s2,
-        )?;
+        let (soil, contact) = (&self.ctx.soil, self.ctx.contact_for(k));
         let (fsc, fplane) = &d.free[k];
-        let free = sim::simulate(&rover, &wt, fplane, fsc, &mut |_| {})?;
+        let free = sim::simulate(&rover, soil, contact, fplane, fsc, &mut |_| {})?;
         let (ssc, splane) = &d.scenarios[k];
-        let hold = sim::simulate(&rover, &wt, splane, ssc, &mut |_| {})?.summary;
+        let hold = sim::simulate(&rover, soil, contact, splane, ssc, &mut |_| {})?.summary;
         let steady: Vec<&sim::Row> = free.rows.iter().filter(|r| r.t_s >= fsc.settle_s).collect();
         let n = steady.len().max(1) as f64;
         let regen = self.ctx.platform.regenerative_braking;
@@ -538,13 +532,7 @@ impl DesignEvaluator {
             Some(d) => {
                 let rover = rover_params(&self.ctx.platform, d.panel, design)?.build()?;
                 let (sc, plane) = &d.scenarios[k];
-                let wt = WheelTerrain::new(
-                    rover.params().wheel,
-                    self.ctx.soil.clone(),
-                    self.ctx.contact,
-                    sc.gravity_m_s2,
-                )?;
-                let s = sim::simulate(&rover, &wt, plane, sc, &mut |_| {})?.summary;
+                let s = sim::simulate(&rover, &self.ctx.soil, self.ctx.contact, plane, sc, &mut |_| {})?.summary;
                 let drive_w = s.power_used_mean_w - avionics;
                 let (mission_distance_m, drive_fraction, distance_limit) =
                     self.distance(k, s.mission_power_obtained_mean_w, drive_w);

@@ -6,7 +6,7 @@ use super::dynamics::{self, Kinematics, Position};
 use super::ground::Ground;
 use super::model::RoverModel;
 use super::rim;
-use super::summary::WheelState;
+use super::types::WheelState;
 use crate::error::{PhysicsError, Result};
 use crate::wheel::{Rut, WheelTerrain};
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Matrix6x4, Vector3, Vector6};
@@ -67,10 +67,6 @@ pub(super) fn slip_angle_and_derivative(vx: f64, vy: f64) -> (f64, f64, f64) {
     let c2 = b.cos().powi(2);
     (b, -c2 * vy * ddx / (den * den), c2 / den)
 }
-
-/// Interval between updates of the Sun's position during a run \[s\] (the Sun moves
-/// 0.005° in 10 s on the Moon).
-pub const SUN_UPDATE_S: f64 = 10.0;
 
 /// Largest number of steps between refreshes of the contact linearization
 /// (finite-difference derivatives of the wheel forces and the bulldozing resistance).
@@ -156,6 +152,37 @@ pub(super) struct Ctx<'a> {
 }
 
 impl Ctx<'_> {
+    /// Whether wheel `i`, its centre at `c` and its axle along `axle`, stands on the ground:
+    /// the point under its centre on an analytic ground, every corner of its footprint on a
+    /// sampled one. The error names the wheel and the ground's extent.
+    pub(super) fn on_ground(&self, i: usize, c: &Vector3<f64>, axle: &Vector3<f64>) -> Result<()> {
+        let off_map = |e: PhysicsError| PhysicsError::Inconsistent {
+            field: format!("wheel {i}"),
+            reason: format!("its contact left the ground: {e}"),
+        };
+        match self.ground.resolution_m() {
+            None => self.ground.check(c.x, c.y).map_err(off_map),
+            Some(_) => {
+                let width = self.wt.geometry().width_m();
+                for [x, y] in rim::footprint_corners(c, axle, self.rs, width) {
+                    self.ground.check(x, y).map_err(off_map)?;
+                }
+                Ok(())
+            }
+        }
+    }
+
+    /// The first wheel off the ground at (q, kin), as the error [`on_ground`](Self::on_ground)
+    /// gives; `None` while every wheel stands on it.
+    pub(super) fn off_ground(&self, q: &Position, kin: &Kinematics) -> Option<PhysicsError> {
+        (0..self.model.wheel_count()).find_map(|i| {
+            let body = self.model.wheel_body[i];
+            let c = q.base_pos + kin.pos[body];
+            let axle = kin.rot[body] * Vector3::y();
+            self.on_ground(i, &c, &axle).err()
+        })
+    }
+
     pub(super) fn contact(
         &self,
         q: &Position,
@@ -169,24 +196,17 @@ impl Ctx<'_> {
         let c_rel = kin.pos[body];
         let c = q.base_pos + c_rel;
         let axle = kin.rot[body] * Vector3::y();
-        let off_map = |e: PhysicsError| PhysicsError::Inconsistent {
-            field: format!("wheel {i}"),
-            reason: format!("its contact left the ground: {e}"),
-        };
+        self.on_ground(i, &c, &axle)?;
         // The soil contact: on an analytic surface at the point under the centre against
         // the tangent plane there (exact for a plane); on a sampled one along the rim.
         let (nn, sinkage, contact_angle) = match self.ground.resolution_m() {
             None => {
-                self.ground.check(c.x, c.y).map_err(off_map)?;
                 let nn = Vector3::from(self.ground.normal(c.x, c.y));
                 let h = self.ground.height(c.x, c.y);
                 (nn, self.rs - (c.z - h) * nn.z, 0.0)
             }
             Some(res) => {
                 let width = self.wt.geometry().width_m();
-                for [x, y] in rim::footprint_corners(&c, &axle, self.rs, width) {
-                    self.ground.check(x, y).map_err(off_map)?;
-                }
                 let rc = rim::rim_contact(self.ground, &c, &axle, self.rs, width, res);
                 (rc.normal, rc.sinkage_m, rc.angle_rad)
             }

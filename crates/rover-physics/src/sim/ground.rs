@@ -26,7 +26,7 @@ pub trait Ground: Sync {
         Ok(())
     }
     /// Spacing of the surface's height samples \[m\]: `Some` for a sampled surface, whose
-    /// wheel contact the simulator finds along the rim ([`super::rim`]); `None` (the
+    /// wheel contact the simulator finds along the rim (`sim/rim.rs`); `None` (the
     /// default) for an analytic surface, whose contact is taken at the point under the wheel
     /// centre against the tangent plane there (exact for a plane).
     fn resolution_m(&self) -> Option<f64> {

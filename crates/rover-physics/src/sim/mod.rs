@@ -22,54 +22,65 @@ pub mod control;
 pub mod dynamics;
 pub mod ground;
 pub mod model;
+pub mod path;
 pub mod rim;
 pub mod rut;
 pub mod scenario;
 pub mod settle;
 pub mod step;
+pub mod stop;
 pub mod summary;
+pub mod types;
 
 pub use contact::{BULLDOZING_RAMP_RAD, LINEARIZATION_MAX_AGE, LINEARIZATION_SHIFT, REST_SPEED_M_S, REUSE_TOLERANCE};
-pub use control::{CRAB_FILTER_S, Path, Projection, PurePursuit};
+pub use control::CRAB_FILTER_S;
 pub use dynamics::{Kinematics, Link, Position, Tree};
 pub use ground::{Ground, Plane, RigidRock, WithRocks};
 pub use model::RoverModel;
+pub use path::{Path, Projection, PurePursuit};
 pub use scenario::{CHANGE3_LANDING_TT_S, Drive, Integrator, SCENARIO_PRESETS, Scenario, Sun};
-pub use summary::{Output, Row, Summary, WheelState, mission_daylight_mean_power};
+pub use settle::SettleReport;
+pub use stop::{STALL_S, Stop};
+pub use summary::{Output, Row, Summary, mission_daylight_mean_power};
+pub use types::WheelState;
 
 use crate::error::Result;
 use crate::rover::Rover;
+use crate::soil::Soil;
 use crate::solar::sun_at_site;
-use crate::wheel::WheelTerrain;
+use crate::wheel::{ContactParams, WheelTerrain};
 use contact::{Contact, Ctx, Linearization};
 use model::{ChassisMotion, body_frame};
 use nalgebra::Vector3;
-pub use settle::SettleReport;
 use step::StepSystem;
+use stop::StallWatch;
 use summary::Accum;
 
 /// Interval between updates of the Sun's position during a run \[s\] (the Sun moves
 /// 0.005° in 10 s on the Moon).
 pub const SUN_UPDATE_S: f64 = 10.0;
 
-/// How long the forward speed must stay below a tenth of the command for the run to
-/// report the rover stopped \[s\].
-pub const STALL_S: f64 = 10.0;
-
-/// Run a scenario for a rover on a ground. `progress` receives the completed fraction
-/// about a hundred times per run.
+/// Run a scenario for a rover on a ground of a soil. The wheel–terrain model is the rover's
+/// own wheel on `soil` with the `contact` parameters at the scenario's gravity, so that one
+/// geometry serves the rover's mass properties and its contact. `progress` receives the
+/// completed fraction about a hundred times per run.
 ///
-/// Errors: invalid scenario; [`crate::PhysicsError::Buried`] when a wheel sinks past its
-/// outer radius; [`crate::PhysicsError::NoConvergence`] if the initial load equilibrium
-/// fails or the state stops being finite.
+/// The run ends before its duration when the rover has stopped for good or a wheel reaches
+/// the edge of the map ([`Stop`]); the summary says why, when and where.
+///
+/// Errors: invalid scenario or wheel model; [`crate::PhysicsError::Buried`] when a wheel
+/// sinks past its outer radius; [`crate::PhysicsError::NoConvergence`] if the initial load
+/// equilibrium fails or the state stops being finite; a start off the map.
 pub fn simulate(
     rover: &Rover,
-    wt: &WheelTerrain,
+    soil: &Soil,
+    contact: ContactParams,
     ground: &dyn Ground,
     sc: &Scenario,
     progress: &mut dyn FnMut(f64),
 ) -> Result<Output> {
     sc.validate()?;
+    let wt = WheelTerrain::new(rover.params().wheel, soil.clone(), contact, sc.gravity_m_s2)?;
     let model = RoverModel::new(rover);
     let tree = &model.tree;
     let nw = model.wheel_count();
@@ -78,7 +89,7 @@ pub fn simulate(
     let g = sc.gravity_m_s2;
     let ctx = Ctx {
         model: &model,
-        wt,
+        wt: &wt,
         ground,
         gravity: Vector3::new(0.0, 0.0, -g),
         rs: model.rs,
@@ -95,25 +106,23 @@ pub fn simulate(
     let mut sun = sun_at_site(&sc.site, &model_sun.subsolar(sc.start_tt_s));
     let mut rows = Vec::with_capacity(steps / out_every + 2);
     let mut acc = Accum::default();
-    let com_z0 = {
-        let kin = tree.kinematics(&q);
-        q.base_pos.z + tree.centre_of_mass(&kin).z
-    };
+    let mut kin = tree.kinematics(&q);
+    let com_z0 = q.base_pos.z + tree.centre_of_mass(&kin).z;
     let mut last_progress = 0usize;
     let mut contacts: Vec<Contact> = Vec::with_capacity(nw);
     let mut last_loads = vec![0.0; nw];
     let mut lin_cache: Vec<Option<Linearization>> = vec![None; nw];
     // Rut memory: each wheel but the last of its side leaves a rut that the next one runs in.
-    let mut ruts = rut::Ruts::new(wt, nw);
+    let mut ruts = rut::Ruts::new(&wt, nw);
     let mut motor = vec![0.0; nw];
-    // Stall watch: (start of the slow interval, position, rock contact then).
-    let mut slow: Option<(f64, [f64; 2], bool)> = None;
-    let mut stopped: Option<(f64, [f64; 2], bool)> = None;
+    let mut stall = StallWatch::default();
+    let mut stopped: Option<(Stop, f64, [f64; 2], String)> = None;
     let mut rock_force_max: f64 = 0.0;
+    let mut t_end = 0.0;
+    let mut steps_taken = 0;
 
     for step in 0..=steps {
         let t = step as f64 * dt;
-        let kin = tree.kinematics(&q);
         contacts.clear();
         for (i, cache) in lin_cache.iter_mut().enumerate() {
             if !ruts.on() {
@@ -130,18 +139,31 @@ pub fn simulate(
         let proj = sc.path.project(q.base_pos.x, q.base_pos.y);
         let on_rock = contacts.iter().any(|c| c.state.rock_force_n > 0.0);
         rock_force_max = contacts.iter().fold(rock_force_max, |a, c| a.max(c.state.rock_force_n));
-        if stopped.is_none() && !matches!(sc.drive, Drive::Off { .. }) && t >= 5.0 {
-            if m.v_fwd < 0.1 * sc.drive.speed() {
-                let here = [q.base_pos.x, q.base_pos.y];
-                let s = slow.get_or_insert((t, here, false));
-                s.2 |= on_rock;
-                if t - s.0 >= STALL_S {
-                    stopped = Some(*s);
-                }
+        if !matches!(sc.drive, Drive::Off { .. })
+            && let Some(s) = stall.step(
+                t,
+                m.v_fwd,
+                sc.drive.speed(),
+                [q.base_pos.x, q.base_pos.y],
+                proj.s_m,
+                on_rock,
+            )
+        {
+            let (why, what) = if s.rock {
+                (Stop::Rock, "against a rock")
             } else {
-                slow = None;
-            }
+                (Stop::Stalled, "stalled")
+            };
+            let note = format!(
+                "the rover stopped for good at t = {:.1} s at ({:.2}, {:.2}) m, {what}: its forward speed stayed below {} of the command for {STALL_S} s; the run ends at t = {t:.1} s",
+                s.t_s,
+                s.at_m[0],
+                s.at_m[1],
+                stop::STALL_SPEED_FRACTION
+            );
+            stopped = Some((why, s.t_s, s.at_m, note));
         }
+        let mut last = step == steps || stopped.is_some();
 
         // Generalized forces and their linearization: contacts, then the drive.
         let mut sys = StepSystem::from_contacts(&model, &contacts);
@@ -175,16 +197,60 @@ pub fn simulate(
         let frame = body_frame(&q.base_rot);
         let p_obt = p.panel.output(&frame, &sun).power_w;
 
-        // Statistics and output at the start of the step.
+        // The row at the start of the step: kept for the output, or in case the step
+        // carries a wheel off the map and the run ends here.
         let h = tree.mass_matrix(&kin);
         for (i, c) in contacts.iter().enumerate() {
             last_loads[i] = c.state.fz_n;
         }
+        let com = tree.centre_of_mass(&kin);
+        let energy = tree.kinetic_energy(&h, &v) + mass * g * (q.base_pos.z + com.z - com_z0);
+        let rb = q.base_rot.matrix().transpose();
+        let row = Row {
+            t_s: t,
+            pos_m: [q.base_pos.x, q.base_pos.y, q.base_pos.z],
+            roll_rad: m.roll,
+            pitch_rad: m.pitch,
+            yaw_rad: m.yaw,
+            vel_body_m_s: (rb * m.vlin).into(),
+            omega_body_rad_s: (rb * m.wv).into(),
+            suspension_rad: q.joints.rows(0, model.n_suspension).iter().copied().collect(),
+            cross_track_m: proj.cross_track_m,
+            drawbar_load_n: drawbar,
+            power_obtained_w: p_obt,
+            power_used_w: p_used,
+            energy_j: energy,
+            wheels: contacts.iter().map(|c| c.state).collect(),
+        };
+        let here = [q.base_pos.x, q.base_pos.y];
+
+        if !last {
+            acc.distance += step::advance(
+                &model,
+                &kin,
+                h,
+                sys,
+                &ctx.gravity,
+                sc.integrator,
+                dt,
+                step,
+                &mut q,
+                &mut v,
+            )?;
+            kin = tree.kinematics(&q);
+            if let Some(e) = ctx.off_ground(&q, &kin) {
+                // The step would carry a wheel off the map: the run ends before it.
+                let note = format!("the run ends at t = {t:.2} s, at the edge of the map: {e}");
+                stopped = Some((Stop::MapEdge, t, here, note));
+                last = true;
+            }
+        }
+        // Statistics and output at the start of the step.
         acc.add(
             t >= sc.settle_s,
             t,
             dt,
-            step == steps,
+            last,
             m.v_fwd,
             &proj,
             &contacts,
@@ -193,43 +259,14 @@ pub fn simulate(
             p_used,
             &frame,
         );
-        if step % out_every == 0 || step == steps {
-            let com = tree.centre_of_mass(&kin);
-            let energy = tree.kinetic_energy(&h, &v) + mass * g * (q.base_pos.z + com.z - com_z0);
-            let rb = q.base_rot.matrix().transpose();
-            rows.push(Row {
-                t_s: t,
-                pos_m: [q.base_pos.x, q.base_pos.y, q.base_pos.z],
-                roll_rad: m.roll,
-                pitch_rad: m.pitch,
-                yaw_rad: m.yaw,
-                vel_body_m_s: (rb * m.vlin).into(),
-                omega_body_rad_s: (rb * m.wv).into(),
-                suspension_rad: q.joints.rows(0, model.n_suspension).iter().copied().collect(),
-                cross_track_m: proj.cross_track_m,
-                drawbar_load_n: drawbar,
-                power_obtained_w: p_obt,
-                power_used_w: p_used,
-                energy_j: energy,
-                wheels: contacts.iter().map(|c| c.state).collect(),
-            });
+        if step % out_every == 0 || last {
+            rows.push(row);
         }
-        if step == steps {
+        if last {
+            t_end = t;
+            steps_taken = step;
             break;
         }
-
-        acc.distance += step::advance(
-            &model,
-            &kin,
-            h,
-            sys,
-            &ctx.gravity,
-            sc.integrator,
-            dt,
-            step,
-            &mut q,
-            &mut v,
-        )?;
         let pct = (step + 1) * 100 / steps.max(1);
         if pct > last_progress {
             last_progress = pct;
@@ -237,11 +274,19 @@ pub fn simulate(
         }
     }
 
-    let mut summary = acc.finish(sc, rover, steps, last_loads);
+    let mut summary = acc.finish(sc, rover, steps_taken, t_end, last_loads);
     summary.settle = settle;
-    summary.stopped_at_s = stopped.map(|s| s.0);
-    summary.stopped_at_m = stopped.map(|s| s.1);
-    summary.stopped_by_rock = stopped.is_some_and(|s| s.2);
+    if let Some((why, at_s, at_m, note)) = stopped {
+        summary.stopped = Some(why);
+        summary.stopped_at_s = Some(at_s);
+        summary.stopped_at_m = Some(at_m);
+        summary.stopped_by_rock = why == Stop::Rock;
+        summary.stop_note = Some(note);
+        if why != Stop::MapEdge {
+            // Stopped for good: the rover goes no farther than it went.
+            summary.mission_distance_m = summary.distance_m;
+        }
+    }
     summary.rock_force_max_n = rock_force_max;
     Ok(Output { rows, summary })
 }
@@ -253,11 +298,13 @@ pub fn run_preset_for_wheel(preset: &str, radius_m: f64, width_m: f64, soil: &cr
     let wheel = crate::wheel::WheelGeometry::smooth(radius_m, width_m)?;
     let rover = crate::rover::RoverParams::with_wheel(wheel).build()?;
     let (sc, ground) = Scenario::preset(preset)?;
-    let wt = WheelTerrain::new(
-        wheel,
-        soil.clone(),
+    Ok(simulate(
+        &rover,
+        soil,
         crate::wheel::ContactParams::default(),
-        sc.gravity_m_s2,
-    )?;
-    Ok(simulate(&rover, &wt, &ground, &sc, &mut |_| {})?.summary)
+        &ground,
+        &sc,
+        &mut |_| {},
+    )?
+    .summary)
 }

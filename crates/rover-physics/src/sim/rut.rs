@@ -6,7 +6,7 @@
 //! unload–reload law down to that rut's depth ([`WheelTerrain::forces_in_rut`]). Without rut
 //! memory nothing is recorded and every wheel meets virgin soil.
 
-use super::summary::WheelState;
+use super::types::WheelState;
 use crate::wheel::{Rut, WheelForces, WheelTerrain};
 use std::collections::VecDeque;
 

@@ -1,8 +1,8 @@
 //! The scenario: what the rover drives, where and when — the drive mode, the Sun model, the
 //! integrator, the timing, and the seed's preset scenarios (docs/dynamics.md).
 
-use super::control::{Path, PurePursuit};
 use super::ground::Plane;
+use super::path::{Path, PurePursuit};
 use crate::error::{PhysicsError, Range, Result, check, positive};
 use crate::solar::{MeanMotion, Moon, Site, SubsolarModel};
 
@@ -32,7 +32,8 @@ pub enum Drive {
 }
 
 impl Drive {
-    pub(super) fn speed(&self) -> f64 {
+    /// The commanded body speed, or the initial one with the drive off \[m/s\].
+    pub fn speed(&self) -> f64 {
         match *self {
             Drive::Slip { speed_m_s, .. } | Drive::Speed { speed_m_s } => speed_m_s,
             Drive::Off { initial_speed_m_s } => initial_speed_m_s,

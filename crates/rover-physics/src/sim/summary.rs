@@ -1,43 +1,15 @@
-//! What a run reports: the time-series rows, the per-wheel state, the summary statistics
+//! What a run reports: the time-series rows, the summary statistics
 //! and their accumulation over the run (docs/dynamics.md, "Outputs").
 
 use super::contact::Contact;
-use super::control::Projection;
+use super::path::Projection;
 use super::scenario::Scenario;
+use super::settle::SettleReport;
+use super::stop::Stop;
+use super::types::WheelState;
 use crate::rover::Rover;
 use crate::solar::{BodyFrame, sun_at_site};
 use nalgebra::Vector3;
-
-/// One wheel in one time-series row.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct WheelState {
-    /// Sinkage \[m\].
-    pub sinkage_m: f64,
-    /// Slip ratio λ \[-\].
-    pub slip: f64,
-    /// Slip angle β \[rad\].
-    pub slip_angle_rad: f64,
-    /// Drawbar pull Fx in the contact frame \[N\].
-    pub fx_n: f64,
-    /// Lateral force Fy \[N\].
-    pub fy_n: f64,
-    /// Normal force Fz \[N\].
-    pub fz_n: f64,
-    /// Driving resistance torque Ty of the soil \[N m\].
-    pub torque_nm: f64,
-    /// Motor torque \[N m\].
-    pub motor_torque_nm: f64,
-    /// Spin rate relative to the axle carrier \[rad/s\].
-    pub omega_rad_s: f64,
-    /// Electrical power drawn by the motor (eq. 23, ω τ / η, 0 when braking unless
-    /// regenerative) \[W\].
-    pub power_w: f64,
-    /// Angle from the wheel's down direction to its soil contact point in the wheel plane,
-    /// positive ahead of the axle (0 on an analytic plane) \[rad\].
-    pub contact_angle_rad: f64,
-    /// Magnitude of the force of the rigid rocks on the wheel \[N\].
-    pub rock_force_n: f64,
-}
 
 /// One row of the time series.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
@@ -81,7 +53,8 @@ pub struct Summary {
     pub dt_s: f64,
     /// Steps taken.
     pub steps: usize,
-    /// Rover time simulated \[s\].
+    /// Rover time simulated \[s\]: the scenario's duration, or the time at which the run
+    /// ended early ([`Summary::stopped`]).
     pub duration_s: f64,
     /// Horizontal distance travelled over the whole run \[m\].
     pub distance_m: f64,
@@ -122,20 +95,28 @@ pub struct Summary {
     /// sleeping (everything off) while the panel recharges for the rest.
     pub drive_fraction: f64,
     /// Distance reachable over the mission daylight at that margin:
-    /// mean speed × mission daylight × drive fraction \[m\].
+    /// mean speed × mission daylight × drive fraction \[m\]; for a rover that stopped for
+    /// good ([`Stop::Stalled`], [`Stop::Rock`]), the distance it travelled.
     pub mission_distance_m: f64,
     /// Normal loads of the wheels at the end of the run \[N\].
     pub final_loads_n: Vec<f64>,
     /// The settled start: its loads, residual and iterations.
-    pub settle: super::settle::SettleReport,
-    /// When the rover stopped: the start of the first interval of [`super::STALL_S`] in
-    /// which its forward speed stayed below a tenth of the commanded speed (after the first
-    /// 5 s; never under the drive off) \[s\]; `None` if it kept going.
+    pub settle: SettleReport,
+    /// Why the run ended before its duration: `stalled`, `rock` (the rover stopped for
+    /// good, [`STALL_S`](super::STALL_S)) or `map_edge`; `None` if it ran its whole duration.
+    pub stopped: Option<Stop>,
+    /// When the rover stopped: the start of the interval of [`STALL_S`](super::STALL_S) in which its
+    /// forward speed stayed below a tenth of the commanded speed (after the first 5 s;
+    /// never under the drive off), or the last step before a wheel would leave the map
+    /// \[s\]; `None` if it kept going.
     pub stopped_at_s: Option<f64>,
     /// Whether a rigid rock touched a wheel when the rover stopped.
     pub stopped_by_rock: bool,
     /// Where the rover stopped (chassis reference point, x and y) \[m\].
     pub stopped_at_m: Option<[f64; 2]>,
+    /// Why the run ended early, in words: when, where, and at the map's edge which wheel
+    /// and the map's extent.
+    pub stop_note: Option<String>,
     /// Largest force of the rigid rocks on any wheel over the run \[N\].
     pub rock_force_max_n: f64,
 }
@@ -227,7 +208,9 @@ impl Accum {
         }
     }
 
-    pub(super) fn finish(self, sc: &Scenario, rover: &Rover, steps: usize, loads: Vec<f64>) -> Summary {
+    /// The summary of a run of `steps` steps that ended at `end_s` \[s\] (the scenario's
+    /// duration unless it ended early), with the wheels' final loads.
+    pub(super) fn finish(self, sc: &Scenario, rover: &Rover, steps: usize, end_s: f64, loads: Vec<f64>) -> Summary {
         let m = self.samples.max(1.0);
         let p = rover.params();
         // Mean attitude: average the axes and re-orthonormalize.
@@ -253,7 +236,11 @@ impl Accum {
             scenario: sc.name.clone(),
             dt_s: sc.dt_s,
             steps,
-            duration_s: sc.duration_s,
+            duration_s: if steps == (sc.duration_s / sc.dt_s).round() as usize {
+                sc.duration_s
+            } else {
+                end_s
+            },
             distance_m: self.distance,
             mean_speed_m_s: mean_speed,
             cross_track_rms_m: (self.ct2 / m).sqrt(),
@@ -275,9 +262,11 @@ impl Accum {
             mission_distance_m: mean_speed.max(0.0) * sc.mission_daylight_s * drive_fraction,
             final_loads_n: loads,
             settle: Default::default(),
+            stopped: None,
             stopped_at_s: None,
             stopped_by_rock: false,
             stopped_at_m: None,
+            stop_note: None,
             rock_force_max_n: 0.0,
         }
     }

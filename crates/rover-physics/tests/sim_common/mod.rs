@@ -15,9 +15,17 @@ pub fn preset(name: &str) -> (Rover, WheelTerrain, Scenario, Plane) {
     (rover, wt, sc, ground)
 }
 
-/// Run a scenario with no progress report.
+/// Run a scenario with no progress report, on the soil and with the contact parameters of
+/// `wt`, which the tests also use for the single-wheel reference: it must be the rover's own
+/// wheel at the scenario's gravity, as the simulator builds it.
 pub fn run(rover: &Rover, wt: &WheelTerrain, ground: &dyn Ground, sc: &Scenario) -> Output {
-    simulate(rover, wt, ground, sc, &mut |_| {}).unwrap()
+    assert_eq!(
+        wt.geometry(),
+        &rover.params().wheel,
+        "the reference model is the rover's wheel"
+    );
+    assert_eq!(wt.gravity_m_s2(), sc.gravity_m_s2);
+    simulate(rover, wt.soil(), *wt.contact(), ground, sc, &mut |_| {}).unwrap()
 }
 
 /// A preset shortened to `duration_s`, statistics from `settle_s`.
