@@ -224,8 +224,30 @@ def power_series(
 ) -> dict[str, np.ndarray]:
     """The Sun and a panel's power [W] at numpy.datetime64 instants (UTC)."""
 
-def simulate(scenario_file: Optional[PathArg] = None, **keys: Any) -> dict[str, Any]:
-    """A simulator scenario: {"timeseries": dict of arrays, "summary": dict}."""
+def simulate(
+    scenario_file: Optional[PathArg] = None,
+    *,
+    preset: Optional[str] = None,
+    rover_file: Optional[PathArg] = None,
+    wheel_radius_m: Optional[float] = None,
+    wheel_width_m: Optional[float] = None,
+    soil: Optional[str] = None,
+    soil_file: Optional[PathArg] = None,
+    dem: Optional[PathArg] = None,
+    terrain: Optional[str] = None,
+    seed: Optional[int] = None,
+    rocks: Optional[float] = None,
+    rut_memory: Optional[bool] = None,
+    duration_s: Optional[float] = None,
+    dt_s: Optional[float] = None,
+    slip: Optional[float] = None,
+    speed_m_s: Optional[float] = None,
+    output_every_s: Optional[float] = None,
+) -> dict[str, Any]:
+    """A simulator scenario: {"timeseries": dict of arrays, "summary": dict}, as
+    `rover-mdo simulate` runs it. The keywords are the scenario file's keys and override
+    the file's (None: not given); any other keyword, or a key that would have no effect,
+    is a ValueError naming it."""
 
 def fit_pressure_sinkage(
     width_m: ArrayLike,
