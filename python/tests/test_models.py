@@ -33,13 +33,19 @@ def test_power_series_over_a_datetime64_range_equals_rover_mdo_power(cli):
         rover_mdo.power_series(t, latitude_deg=95.0)
 
 
-def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
+def simulate_both_ways(cli, tmp_path, scenario):
+    """The scenario file's summary through `rover-mdo simulate` and `rover_mdo.simulate`."""
     sc = tmp_path / "run.toml"
-    sc.write_text('preset = "side-2.2"\nduration_s = 15.0\nwheel_radius_m = 0.06\nwheel_width_m = 0.1\n')
+    sc.write_text(scenario)
     code, _, err = cli("simulate", sc, "--summary-json", tmp_path / "s.json", "--quiet")
     assert code == 0, err
-    ref = json.loads((tmp_path / "s.json").read_text())
-    r = rover_mdo.simulate(sc)
+    return sc, json.loads((tmp_path / "s.json").read_text()), rover_mdo.simulate(sc)
+
+
+def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
+    sc, ref, r = simulate_both_ways(
+        cli, tmp_path, 'preset = "side-2.2"\nduration_s = 15.0\nwheel_radius_m = 0.06\nwheel_width_m = 0.1\n'
+    )
     assert r["summary"] == ref
     # Keyword arguments override the file's keys, as the flags do.
     r2 = rover_mdo.simulate(sc, duration_s=10.0)
@@ -55,12 +61,9 @@ def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
 def test_regression_simulate_honours_rocks_and_rut_memory(cli, tmp_path):
     """`simulate("run.toml")` once dropped the file's rocks and rut memory without a word;
     the command line and Python now build the run in one place and give the same summary."""
-    sc = tmp_path / "run.toml"
-    sc.write_text('rocks = 0.05\nseed = 3\nrut_memory = true\nspeed_m_s = 0.05\nduration_s = 12.0\n')
-    code, _, err = cli("simulate", sc, "--summary-json", tmp_path / "s.json", "--quiet")
-    assert code == 0, err
-    ref = json.loads((tmp_path / "s.json").read_text())
-    r = rover_mdo.simulate(sc)
+    sc, ref, r = simulate_both_ways(
+        cli, tmp_path, "rocks = 0.05\nseed = 3\nrut_memory = true\nspeed_m_s = 0.05\nduration_s = 12.0\n"
+    )
     assert r["summary"] == ref
     # Both keys take effect: without them the run differs.
     plain = rover_mdo.simulate(speed_m_s=0.05, duration_s=12.0)

@@ -269,8 +269,11 @@ fn crater_map(plane: &Plane, path: &SimPath, seed: u64) -> rover_physics::Result
     Ok(map)
 }
 
+/// One quantity of a wheel's state.
+type WheelQuantity = fn(&WheelState) -> f64;
+
 /// The per-wheel columns of the time series, `w<i>_<name>`.
-const WHEEL_COLUMNS: [(&str, fn(&WheelState) -> f64); 12] = [
+const WHEEL_COLUMNS: [(&str, WheelQuantity); 12] = [
     ("sinkage_m", |w| w.sinkage_m),
     ("slip", |w| w.slip),
     ("slip_angle_rad", |w| w.slip_angle_rad),

@@ -204,4 +204,11 @@ fn regression_a_stalled_rover_ends_the_run() {
     assert_eq!((s.duration_s, s.steps), (end, (end / sc.dt_s).round() as usize));
     assert!(s.stop_note.as_deref().unwrap().contains("stalled"));
     assert_eq!(s.mission_distance_m, s.distance_m);
+    // Without the early end (the design study's fixed-length runs) the run lasts its whole
+    // duration and still reports the stop.
+    sc.stop_early = false;
+    sc.duration_s = 30.0;
+    let whole = run(&rover, &wt, &steep, &sc).summary;
+    assert_eq!((whole.duration_s, whole.stopped, whole.stop_note), (30.0, None, None));
+    assert_eq!(whole.stopped_at_s, Some(t));
 }

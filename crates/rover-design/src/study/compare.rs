@@ -44,6 +44,8 @@ pub fn run_scenarios(spec: &StudySpec, chosen: Option<&WheelDesign>) -> Result<V
             sc.duration_s = spec.scenarios.duration_s;
             sc.dt_s = spec.scenarios.dt_s;
             sc.settle_s = sc.settle_s.min(0.3 * sc.duration_s);
+            // Every rover's run lasts the same time, so that their statistics compare.
+            sc.stop_early = false;
             sc.gravity_m_s2 = spec.platform.gravity_m_s2;
             sc.site = spec.solar.site;
             sc.start_tt_s = spec.solar.start_tt_s;

@@ -237,6 +237,8 @@ pub fn scenario_for_state(
         settle_s: (0.3 * duration_s).min(20.0),
         output_every_s: 1.0f64.max(dt_s),
         integrator: sim::Integrator::default(),
+        // Every design's run lasts the same time, so that their statistics compare.
+        stop_early: false,
     };
     Ok((sc, plane))
 }

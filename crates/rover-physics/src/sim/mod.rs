@@ -140,6 +140,7 @@ pub fn simulate(
         let on_rock = contacts.iter().any(|c| c.state.rock_force_n > 0.0);
         rock_force_max = contacts.iter().fold(rock_force_max, |a, c| a.max(c.state.rock_force_n));
         if !matches!(sc.drive, Drive::Off { .. })
+            && stopped.is_none()
             && let Some(s) = stall.step(
                 t,
                 m.v_fwd,
@@ -163,7 +164,7 @@ pub fn simulate(
             );
             stopped = Some((why, s.t_s, s.at_m, note));
         }
-        let mut last = step == steps || stopped.is_some();
+        let mut last = step == steps || (sc.stop_early && stopped.is_some());
 
         // Generalized forces and their linearization: contacts, then the drive.
         let mut sys = StepSystem::from_contacts(&model, &contacts);
@@ -238,7 +239,9 @@ pub fn simulate(
                 &mut v,
             )?;
             kin = tree.kinematics(&q);
-            if let Some(e) = ctx.off_ground(&q, &kin) {
+            if sc.stop_early
+                && let Some(e) = ctx.off_ground(&q, &kin)
+            {
                 // The step would carry a wheel off the map: the run ends before it.
                 let note = format!("the run ends at t = {t:.2} s, at the edge of the map: {e}");
                 stopped = Some((Stop::MapEdge, t, here, note));
@@ -276,11 +279,13 @@ pub fn simulate(
 
     let mut summary = acc.finish(sc, rover, steps_taken, t_end, last_loads);
     summary.settle = settle;
-    if let Some((why, at_s, at_m, note)) = stopped {
+    if let Some((why, at_s, at_m, _)) = &stopped {
+        summary.stopped_at_s = Some(*at_s);
+        summary.stopped_at_m = Some(*at_m);
+        summary.stopped_by_rock = *why == Stop::Rock;
+    }
+    if let Some((why, _, _, note)) = stopped.filter(|_| sc.stop_early) {
         summary.stopped = Some(why);
-        summary.stopped_at_s = Some(at_s);
-        summary.stopped_at_m = Some(at_m);
-        summary.stopped_by_rock = why == Stop::Rock;
         summary.stop_note = Some(note);
         if why != Stop::MapEdge {
             // Stopped for good: the rover goes no farther than it went.

@@ -109,6 +109,11 @@ pub struct Scenario {
     pub output_every_s: f64,
     /// Integrator.
     pub integrator: Integrator,
+    /// Whether the run ends early once the rover has stopped for good or a wheel would
+    /// leave the map ([`super::Stop`]; default true). False runs the whole duration, as
+    /// fixed-length comparisons need: the first stop is still reported, and a wheel off
+    /// the map is an error.
+    pub stop_early: bool,
 }
 
 /// Chang'e-3 landing, 2013-12-14 13:11 UTC, in TT seconds since J2000.0 (Meeus' ΔT of
@@ -161,6 +166,7 @@ impl Scenario {
             settle_s: 20.0,
             output_every_s: 1.0,
             integrator: Integrator::default(),
+            stop_early: true,
         };
         Ok((sc, ground))
     }
