@@ -33,13 +33,19 @@ def test_power_series_over_a_datetime64_range_equals_rover_mdo_power(cli):
         rover_mdo.power_series(t, latitude_deg=95.0)
 
 
-def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
+def simulate_both_ways(cli, tmp_path, scenario):
+    """The scenario file's summary through `rover-mdo simulate` and `rover_mdo.simulate`."""
     sc = tmp_path / "run.toml"
-    sc.write_text('preset = "side-2.2"\nduration_s = 15.0\nwheel_radius_m = 0.06\nwheel_width_m = 0.1\n')
+    sc.write_text(scenario)
     code, _, err = cli("simulate", sc, "--summary-json", tmp_path / "s.json", "--quiet")
     assert code == 0, err
-    ref = json.loads((tmp_path / "s.json").read_text())
-    r = rover_mdo.simulate(sc)
+    return sc, json.loads((tmp_path / "s.json").read_text()), rover_mdo.simulate(sc)
+
+
+def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
+    sc, ref, r = simulate_both_ways(
+        cli, tmp_path, 'preset = "side-2.2"\nduration_s = 15.0\nwheel_radius_m = 0.06\nwheel_width_m = 0.1\n'
+    )
     assert r["summary"] == ref
     # Keyword arguments override the file's keys, as the flags do.
     r2 = rover_mdo.simulate(sc, duration_s=10.0)
@@ -50,6 +56,38 @@ def test_simulate_equals_rover_mdo_sim(cli, tmp_path):
         rover_mdo.simulate(preset="flat", dt_s=0.5)
     with pytest.raises(FileNotFoundError):
         rover_mdo.simulate(tmp_path / "nope.toml")
+
+
+def test_regression_simulate_honours_rocks_and_rut_memory(cli, tmp_path):
+    """`simulate("run.toml")` once dropped the file's rocks and rut memory without a word;
+    the command line and Python now build the run in one place and give the same summary."""
+    sc, ref, r = simulate_both_ways(
+        cli, tmp_path, "rocks = 0.05\nseed = 3\nrut_memory = true\nspeed_m_s = 0.05\nduration_s = 12.0\n"
+    )
+    assert r["summary"] == ref
+    # Both keys take effect: without them the run differs.
+    plain = rover_mdo.simulate(speed_m_s=0.05, duration_s=12.0)
+    no_rut = rover_mdo.simulate(sc, rut_memory=False)
+    assert plain["summary"] != ref and no_rut["summary"] != ref
+    assert "w0_rock_force_n" in r["timeseries"] and "w3_contact_angle_rad" in r["timeseries"]
+    # A keyword set to None is not given.
+    assert rover_mdo.simulate(sc, rocks=None)["summary"] == ref
+
+
+def test_a_scenario_key_without_effect_is_an_error_naming_it(tmp_path):
+    with pytest.raises(ValueError, match="rocks_k"):
+        rover_mdo.simulate(rocks_k=0.1)
+    with pytest.raises(ValueError, match="seed"):
+        rover_mdo.simulate(seed=3, duration_s=5.0)
+    with pytest.raises(ValueError, match=r"rocks.*\(0, 0.5\]"):
+        rover_mdo.simulate(rocks=0.7)
+    sc = tmp_path / "run.toml"
+    sc.write_text('preset = "flat"\nseed = 3\n')
+    with pytest.raises(ValueError, match=r"run.toml: line 2: seed"):
+        rover_mdo.simulate(sc)
+    # Rocks from the file with a seed from the keywords are honoured.
+    sc.write_text("rocks = 0.01\nduration_s = 2.0\n")
+    assert rover_mdo.simulate(sc, seed=3)["summary"]["duration_s"] == 2.0
 
 
 def read(name):

@@ -44,6 +44,8 @@ pub fn run_scenarios(spec: &StudySpec, chosen: Option<&WheelDesign>) -> Result<V
             sc.duration_s = spec.scenarios.duration_s;
             sc.dt_s = spec.scenarios.dt_s;
             sc.settle_s = sc.settle_s.min(0.3 * sc.duration_s);
+            // Every rover's run lasts the same time, so that their statistics compare.
+            sc.stop_early = false;
             sc.gravity_m_s2 = spec.platform.gravity_m_s2;
             sc.site = spec.solar.site;
             sc.start_tt_s = spec.solar.start_tt_s;
@@ -64,8 +66,7 @@ pub fn run_scenarios(spec: &StudySpec, chosen: Option<&WheelDesign>) -> Result<V
         .map(|(rover, design, platform, sc, plane)| {
             let run = || -> std::result::Result<sim::Output, PhysicsError> {
                 let rp = rover_params(&platform, spec.solar.panel, &design)?.build()?;
-                let wt = WheelTerrain::new(rp.params().wheel, spec.soil.clone(), spec.contact, sc.gravity_m_s2)?;
-                sim::simulate(&rp, &wt, &plane, &sc, &mut |_| {})
+                sim::simulate(&rp, &spec.soil, spec.contact, &plane, &sc, &mut |_| {})
             };
             let out = run();
             let (track_m, cross_track_m) = match &out {

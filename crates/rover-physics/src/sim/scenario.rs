@@ -1,8 +1,8 @@
 //! The scenario: what the rover drives, where and when — the drive mode, the Sun model, the
 //! integrator, the timing, and the seed's preset scenarios (docs/dynamics.md).
 
-use super::control::{Path, PurePursuit};
 use super::ground::Plane;
+use super::path::{Path, PurePursuit};
 use crate::error::{PhysicsError, Range, Result, check, positive};
 use crate::solar::{MeanMotion, Moon, Site, SubsolarModel};
 
@@ -32,7 +32,8 @@ pub enum Drive {
 }
 
 impl Drive {
-    pub(super) fn speed(&self) -> f64 {
+    /// The commanded body speed, or the initial one with the drive off \[m/s\].
+    pub fn speed(&self) -> f64 {
         match *self {
             Drive::Slip { speed_m_s, .. } | Drive::Speed { speed_m_s } => speed_m_s,
             Drive::Off { initial_speed_m_s } => initial_speed_m_s,
@@ -108,6 +109,11 @@ pub struct Scenario {
     pub output_every_s: f64,
     /// Integrator.
     pub integrator: Integrator,
+    /// Whether the run ends early once the rover has stopped for good or a wheel would
+    /// leave the map ([`super::Stop`]; default true). False runs the whole duration, as
+    /// fixed-length comparisons need: the first stop is still reported, and a wheel off
+    /// the map is an error.
+    pub stop_early: bool,
 }
 
 /// Chang'e-3 landing, 2013-12-14 13:11 UTC, in TT seconds since J2000.0 (Meeus' ΔT of
@@ -160,6 +166,7 @@ impl Scenario {
             settle_s: 20.0,
             output_every_s: 1.0,
             integrator: Integrator::default(),
+            stop_early: true,
         };
         Ok((sc, ground))
     }
