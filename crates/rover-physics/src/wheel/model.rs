@@ -10,6 +10,13 @@ use crate::error::{PhysicsError, Range, Result, check, positive};
 use crate::numeric::GaussLegendre;
 use crate::soil::{PressureSinkage, Soil, janosi_hanamoto, janosi_hanamoto_with_decay};
 
+mod lug;
+mod rut;
+
+use lug::LugEquivalent;
+pub use lug::LugModel;
+pub use rut::{RepetitiveLoading, Rut};
+
 /// Default Gauss–Legendre nodes per integration segment. With the end-point substitution
 /// described in [`WheelTerrain::forces`], 8 nodes keep Fx, Fz and Ty within 0.1 % of a
 /// 512-node reference over the tested domain (see `tests/wheel_model.rs`).
@@ -80,58 +87,6 @@ pub struct ContactParams {
     pub rut_memory: Option<RepetitiveLoading>,
     /// How lugs act. Default: the seed's equivalent stress.
     pub lugs: LugModel,
-}
-
-/// How the lugs (grousers) of a wheel act on the soil.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub enum LugModel {
-    /// The seed's eq. 9: the lug tips carry μ of the soil's pressure on the outer radius,
-    /// the rim between them 1 − μ once it touches; shear on the outer radius.
-    #[default]
-    EquivalentStress,
-    /// After Ding et al. (J. Terramechanics 48:27, 2011): the soil trapped between the lugs
-    /// moves with the wheel, which acts as a smooth wheel of the equivalent radius
-    /// re = r + λs h (`height_ratio` λs ∈ [0, 1]); the part of each lug face beyond re
-    /// adds the thrust of the soil's passive resistance, mobilised with the shear
-    /// displacement (see [`WheelTerrain::forces`]).
-    EquivalentRadius {
-        /// λs ∈ [0, 1]: where between the rim (0) and the lug tips (1) the equivalent
-        /// surface lies.
-        height_ratio: f64,
-    },
-}
-
-/// Wong's repetitive-loading law (Wong, Theory of Ground Vehicles, 4th ed., 2008, §2.4.3;
-/// Wong, J. Terramechanics 21(2):117, 1984): soil loaded to sinkage zu and pressure pu and
-/// then unloaded or reloaded follows the line σ = pu − ku (zu − z) with the slope
-/// ku = k0 + Au zu; beyond zu it is back on the virgin pressure–sinkage curve.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RepetitiveLoading {
-    /// k0 \[N m⁻³\], ≥ 0.
-    pub k0_n_m3: f64,
-    /// Au \[N m⁻⁴\], ≥ 0 (with k0 + Au zu > 0).
-    pub au_n_m4: f64,
-}
-
-impl Default for RepetitiveLoading {
-    /// Wong's values for LETE sand (Theory of Ground Vehicles, §2.4.3): k0 = 0,
-    /// Au = 503 000 kN m⁻⁴.
-    fn default() -> Self {
-        RepetitiveLoading {
-            k0_n_m3: 0.0,
-            au_n_m4: 5.03e8,
-        }
-    }
-}
-
-/// The rut a wheel leaves: the depth its deepest point reached below the original surface
-/// and the pressure the soil there carried.
-#[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
-pub struct Rut {
-    /// Depth zu below the original surface \[m\].
-    pub depth_m: f64,
-    /// Pressure pu the soil carried at that depth \[Pa\] (on the virgin curve).
-    pub pressure_pa: f64,
 }
 
 impl Default for ContactParams {
@@ -289,20 +244,6 @@ pub struct WheelTerrain {
     lug_eq: Option<Box<LugEquivalent>>,
 }
 
-/// A lugged wheel in Ding's model: a smooth wheel of radius re = r + λs h, and lug faces of
-/// height (1 − λs) h beyond it.
-#[derive(Debug, Clone)]
-struct LugEquivalent {
-    smooth: WheelTerrain,
-    /// (1 − λs) h \[m\].
-    protrusion_m: f64,
-    /// Lugs per radian, N/(2π).
-    per_radian: f64,
-    /// Rankine's passive coefficient Kp = tan²(45° + φ/2) and its root.
-    kp: f64,
-    sqrt_kp: f64,
-}
-
 /// Sums of the integrands over θ, before the prefactors.
 #[derive(Default)]
 struct Sums {
@@ -335,32 +276,7 @@ impl WheelTerrain {
             )?;
         }
         let (d1, d2) = bulldozing_coefficients(soil.friction_angle_rad());
-        let lug_eq = match contact.lugs {
-            LugModel::EquivalentRadius { height_ratio } if geom.has_grousers() => {
-                let gr = geom.grousers();
-                let smooth_geom = WheelGeometry::smooth(geom.radius_m() + height_ratio * gr.height_m, geom.width_m())?;
-                let smooth = WheelTerrain::new(
-                    smooth_geom,
-                    soil.clone(),
-                    ContactParams {
-                        lugs: LugModel::EquivalentStress,
-                        ..contact
-                    },
-                    gravity_m_s2,
-                )?;
-                let kp = (std::f64::consts::FRAC_PI_4 + 0.5 * soil.friction_angle_rad())
-                    .tan()
-                    .powi(2);
-                Some(Box::new(LugEquivalent {
-                    smooth,
-                    protrusion_m: (1.0 - height_ratio) * gr.height_m,
-                    per_radian: f64::from(gr.count) / (2.0 * std::f64::consts::PI),
-                    kp,
-                    sqrt_kp: kp.sqrt(),
-                }))
-            }
-            _ => None,
-        };
+        let lug_eq = LugEquivalent::new(&geom, &soil, &contact, gravity_m_s2)?.map(Box::new);
         Ok(WheelTerrain {
             lug_eq,
             unit_weight: soil.bulk_density_kg_m3() * gravity_m_s2,
@@ -676,263 +592,6 @@ impl WheelTerrain {
                 node.add::<false>(s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
             }
         }
-    }
-}
-
-impl WheelTerrain {
-    /// Ding's lug model at tip sinkage hs: the smooth wheel of radius re at sinkage
-    /// hs − (1 − λs) h, plus the thrust of the lug faces beyond re. A lug at rim angle θ
-    /// whose tip is zt = rs (cos θ − cos θft) below the surface presses a face of height
-    /// p = min((1 − λs) h, zt) against the soil, which resists with Rankine's passive
-    /// pressure γ z Kp + 2 c √Kp over the depths zt − p to zt (Bekker, *Theory of Land
-    /// Locomotion*, 1956, on grouser thrust; Wong, *Theory of Ground Vehicles*, §1.3):
-    /// F = b [γ Kp (zt² − (zt − p)²)/2 + 2 c √Kp p], mobilised as the shear is,
-    /// (1 − e^(−|j|/K)) sgn j with the displacement j of the lug tip. Spread over the N/(2π)
-    /// lugs per radian of the contact (an average over the wheel's turn), it acts along the
-    /// rim like a shear force: Fx += F cos θ, Fz += F sin θ, Ty += F (rs − p/2).
-    fn lug_equivalent_forces(&self, eq: &LugEquivalent, sinkage_m: f64, slip: f64, slip_angle_rad: f64) -> WheelForces {
-        let h = self.geom.grousers().height_m;
-        let rs = self.geom.outer_radius_m();
-        let re = eq.smooth.geometry().radius_m();
-        let he = (sinkage_m - eq.protrusion_m).clamp(0.0, re);
-        let mut out = if he > 0.0 {
-            eq.smooth.forces(he, slip, slip_angle_rad)
-        } else {
-            WheelForces::default()
-        };
-        out.sinkage_m = sinkage_m;
-        out.rim_sinkage_m = sinkage_m - h;
-        let tip = entry_angle(sinkage_m, rs);
-        if tip <= 0.0 {
-            return out;
-        }
-        let exit = if he > 0.0 { out.angles.exit } else { 0.0 };
-        let cos_tip = tip.cos();
-        let sin_tip = tip.sin();
-        let q = super::slip::velocity_ratio(slip);
-        let (c, k) = (self.soil.cohesion_pa(), self.soil.shear_modulus_x_m());
-        let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
-        let len = tip - exit;
-        for &(t, w) in &self.rule.maps[3] {
-            let th = exit + len * t;
-            let (sin_t, cos_t) = th.sin_cos();
-            let zt = rs * (cos_t - cos_tip);
-            if zt <= 0.0 {
-                continue;
-            }
-            let p = eq.protrusion_m.min(zt);
-            let face = self.unit_weight * eq.kp * (zt * zt - (zt - p) * (zt - p)) * 0.5 + 2.0 * c * eq.sqrt_kp * p;
-            let j = rs * ((tip - th) - q * (sin_tip - sin_t));
-            let f = janosi_hanamoto(face, j, k) * eq.per_radian * w * len;
-            fx += f * cos_t;
-            fz += f * sin_t;
-            ty += f * (rs - 0.5 * p);
-        }
-        let b = self.geom.width_m();
-        out.fx_n += b * fx;
-        out.fz_n += b * fz;
-        out.ty_nm += b * ty;
-        out
-    }
-}
-
-/// A rut as one stress distribution meets it: the reload line from the rebounded floor to
-/// (zu, pu), then the virgin curve.
-#[derive(Debug, Clone, Copy)]
-struct RutLocal {
-    /// zu \[m\] (absolute depth, below the original surface).
-    zu: f64,
-    /// pu \[Pa\].
-    pu: f64,
-    /// Depth of the rebounded floor ze = max(0, zu − pu/ku) \[m\].
-    ze: f64,
-}
-
-impl RutLocal {
-    fn new(zu: f64, pu: f64, law: &RepetitiveLoading) -> RutLocal {
-        if !(zu > 0.0 && pu > 0.0) {
-            return RutLocal {
-                zu: 0.0,
-                pu: 0.0,
-                ze: 0.0,
-            };
-        }
-        let ku = law.k0_n_m3 + law.au_n_m4 * zu;
-        // Where the line would rebound above the original surface (pu/ku > zu), the floor
-        // is the original surface and the reload line its secant to (zu, pu): the soil does
-        // not rise above where it was.
-        let ze = if ku > 0.0 { (zu - pu / ku).max(0.0) } else { 0.0 };
-        RutLocal { zu, pu, ze }
-    }
-
-    /// σ at absolute depth z \[m\] on this rut, with the virgin law σ = k zⁿ.
-    #[inline]
-    fn pressure(&self, k: f64, n: f64, z: f64) -> f64 {
-        if z >= self.zu {
-            pressure(k, z, n)
-        } else if z > self.ze {
-            self.pu * (z - self.ze) / (self.zu - self.ze)
-        } else {
-            0.0
-        }
-    }
-}
-
-impl WheelTerrain {
-    /// The rut this wheel leaves with `forces` at slip λ: its deepest point, and the
-    /// virgin pressure there, deepened to `previous` where the wheel ran in a deeper rut.
-    pub fn rut_left(&self, forces: &WheelForces, slip: f64, previous: Option<&Rut>) -> Rut {
-        let n = self.sinkage_exponent(slip);
-        let k = self
-            .law
-            .modulus(self.geom.width_m(), n, self.soil.cohesion_pa(), self.unit_weight);
-        let here = Rut {
-            depth_m: forces.sinkage_m,
-            pressure_pa: pressure(k, forces.sinkage_m, n),
-        };
-        match previous {
-            Some(p) if p.depth_m > here.depth_m => *p,
-            _ => here,
-        }
-    }
-
-    /// Forces at absolute sinkage hs (the deepest point below the original surface), slip
-    /// and slip angle, for a wheel running in `rut`: the soil below the rut floor follows
-    /// Wong's unload–reload law of the contact's [`RepetitiveLoading`] down to the rut's
-    /// depth, and the virgin curve below. The contact starts at the rebounded floor, so the
-    /// entry angle is acos(1 − (hs − ze)/rs). Without rut memory in the contact
-    /// parameters, or with `None`, this is [`forces`](Self::forces).
-    ///
-    /// On a lugged wheel the lug tips meet the rut left by the tips before them, the rim
-    /// the rut floor between the lugs, a grouser height higher. The contact is cut at every
-    /// angle where a stress changes its branch, and each piece is integrated by
-    /// Gauss–Legendre like a braking contact.
-    pub fn forces_in_rut(&self, sinkage_m: f64, slip: f64, slip_angle_rad: f64, rut: Option<&Rut>) -> WheelForces {
-        let (Some(law), Some(rut)) = (self.contact.rut_memory, rut) else {
-            return self.forces(sinkage_m, slip, slip_angle_rad);
-        };
-        let rs = self.geom.outer_radius_m();
-        let b = self.geom.width_m();
-        let n = self.sinkage_exponent(slip);
-        let k = self.law.modulus(b, n, self.soil.cohesion_pa(), self.unit_weight);
-        let (a0, a1, kappa) = (self.contact.a0, self.contact.a1, self.contact.rebound_ratio);
-        let lugged = self.geom.has_grousers();
-        let h = if lugged { self.geom.grousers().height_m } else { 0.0 };
-        let tip_rut = RutLocal::new(rut.depth_m, rut.pressure_pa, &law);
-        let rim_zu = rut.depth_m - h;
-        let rim_rut = RutLocal::new(rim_zu, pressure(k, rim_zu, n), &law);
-        let angles_of = |depth: f64, radius: f64| {
-            let entry = entry_angle(depth, radius);
-            Angles {
-                entry,
-                max: max_stress_angle(entry, slip, a0, a1),
-                exit: exit_angle(depth, radius, kappa),
-            }
-        };
-        let tip_depth = sinkage_m - tip_rut.ze;
-        let mut out = WheelForces {
-            sinkage_m,
-            rim_sinkage_m: sinkage_m - h,
-            ..WheelForces::default()
-        };
-        if tip_depth <= 0.0 {
-            return out;
-        }
-        let tip = angles_of(tip_depth, rs);
-        out.angles = tip;
-        let r = self.geom.radius_m();
-        let rim_depth = sinkage_m - h - rim_rut.ze;
-        let rim = (lugged && rim_depth > 0.0).then(|| angles_of(rim_depth, r));
-        // Breakpoints: the angles of each distribution, where its local depth reaches zu
-        // (front region, and its image in the rear), and the shear reversals.
-        let mut bp = [(0.0f64, false); 16];
-        let mut nb = 0;
-        let mut add = |t: f64, singular: bool, bp: &mut [(f64, bool); 16]| {
-            if nb < bp.len() {
-                bp[nb] = (t, singular);
-                nb += 1;
-            }
-        };
-        let mut cuts = |a: &Angles, radius: f64, depth: f64, local: &RutLocal, bp: &mut [(f64, bool); 16]| {
-            add(a.exit, true, bp);
-            add(a.max, false, bp);
-            add(a.entry, true, bp);
-            // Local depth from the contact's own entry: z = radius (cos θ − cos θf); the
-            // branch changes where z + ze = zu.
-            let dz = local.zu - local.ze;
-            if dz > 0.0 && dz < depth {
-                let th_u = (a.entry.cos() + dz / radius).clamp(-1.0, 1.0).acos();
-                if th_u > a.max && th_u < a.entry {
-                    add(th_u, false, bp);
-                    if a.max > a.exit {
-                        let rear = a.exit + (a.entry - th_u) * (a.max - a.exit) / (a.entry - a.max);
-                        add(rear, false, bp);
-                    }
-                }
-            }
-        };
-        cuts(&tip, rs, tip_depth, &tip_rut, &mut bp);
-        if let Some(rim) = &rim {
-            cuts(rim, r, rim_depth, &rim_rut, &mut bp);
-        }
-        if slip < 0.0 {
-            for root in shear_sign_changes(tip.entry, tip.exit, slip).into_iter().flatten() {
-                add(root, true, &mut bp);
-            }
-        }
-        let bp = &mut bp[..nb];
-        bp.sort_by(|x, y| x.0.total_cmp(&y.0));
-        let tan_beta = slip_angle_rad.tan();
-        let node = self.node_terms(tip.entry, tip.entry.sin_cos(), rs, slip, tan_beta);
-        // σ of one distribution at θ: the front's local depth at θ, or at the rear's
-        // equivalent angle θe (seed eq. 8), shifted to absolute depth.
-        let stress = |th: f64, a: &Angles, radius: f64, local: &RutLocal| -> f64 {
-            if th > a.entry || th < a.exit {
-                return 0.0;
-            }
-            let te = if th >= a.max {
-                th
-            } else {
-                a.entry - (th - a.exit) * (a.entry - a.max) / (a.max - a.exit)
-            };
-            let z = radius * (te.cos() - a.entry.cos());
-            if z <= 0.0 {
-                return 0.0;
-            }
-            local.pressure(k, n, z + local.ze)
-        };
-        let mu = self.geom.area_ratio();
-        let mut s = Sums::default();
-        for w in bp.windows(2) {
-            let (lo, slo) = w[0];
-            let (hi, shi) = w[1];
-            let len = hi - lo;
-            if len <= 0.0 {
-                continue;
-            }
-            for &(t, wt) in self.rule.piece(slo, shi) {
-                let th = lo + len * t;
-                let (sin_t, cos_t) = th.sin_cos();
-                let st = stress(th, &tip, rs, &tip_rut);
-                let sigma = match &rim {
-                    Some(rim) => equivalent_stress(mu, st, stress(th, rim, r, &rim_rut)),
-                    None if lugged => mu * st,
-                    None => st,
-                };
-                node.add::<false>(&mut s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
-            }
-        }
-        let rb = rs * b;
-        let rrb = rs * rb;
-        out.fx_n = rb * s.fx;
-        out.fz_n = rb * s.fz;
-        out.ty_nm = rrb * s.ty;
-        if node.lateral {
-            out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
-            out.tx_nm = -rrb * s.tx;
-            out.tz_nm = -rrb * s.tz;
-        }
-        out
     }
 }
 
