@@ -1,8 +1,10 @@
 //! Hot paths of the wheel model: one force evaluation at a given sinkage, and one
-//! load-equilibrium solve, cold and warm-started; one force evaluation with rut memory.
-//! Seed testbed wheel on KLS-1.
+//! load-equilibrium solve, cold and warm-started; one force evaluation with rut memory; a
+//! batch of 4096 cold solves on rayon pools of 1 and 2 threads, as the Python batch calls
+//! run them. Seed testbed wheel on KLS-1.
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use rayon::prelude::*;
 use rover_physics::soil::preset;
 use rover_physics::wheel::{ContactParams, Grousers, RepetitiveLoading, WheelGeometry, WheelTerrain};
 use std::hint::black_box;
@@ -76,6 +78,33 @@ fn bench(c: &mut Criterion) {
     g.bench_function("equilibrium/cold_grousers", |b| {
         b.iter(|| lugged.equilibrium(black_box(48.0), black_box(0.5), 0.0, None).unwrap())
     });
+    g.finish();
+
+    // The batch: slips 0.05–0.9 × loads 20–80 N, each point solved cold, in parallel.
+    let n = 4096;
+    let points: Vec<(f64, f64)> = (0..n)
+        .map(|i| {
+            (
+                20.0 + 60.0 * (i / 64) as f64 / 63.0,
+                0.05 + 0.85 * (i % 64) as f64 / 63.0,
+            )
+        })
+        .collect();
+    let mut g = c.benchmark_group("wheel/batch_4096");
+    g.sample_size(20);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        g.bench_function(format!("threads_{threads}"), |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    points
+                        .par_iter()
+                        .map(|&(w, s)| smooth.equilibrium(black_box(w), black_box(s), 0.0, None))
+                        .collect::<Vec<_>>()
+                })
+            })
+        });
+    }
     g.finish();
 }
 
