@@ -10,6 +10,10 @@ use crate::error::{PhysicsError, Result, check, positive};
 /// wheels (2e-5), so the solve adds nothing visible to the model's discretization error.
 /// From a warm start 0.1 % off, one Newton step lands within about 1e-8.
 pub const LOAD_TOLERANCE: f64 = 1e-7;
+/// The relative residual from which a Newton step is expected to land within
+/// [`LOAD_TOLERANCE`]: from ε the step leaves about 10⁻² ε², 4·10⁻⁸ at ε = 2·10⁻³ (measured
+/// over loads of 5–150 N and slips of −0.5–0.9 on the seed's wheel: 8·10⁻³ ε²).
+const NEWTON_LANDS: f64 = 1.5e-3;
 /// Maximum number of force evaluations in one solve.
 pub const MAX_ITERATIONS: usize = 60;
 
@@ -85,7 +89,7 @@ impl WheelTerrain {
                 slip_angle_rad,
                 warm_start_m.or(Some(r.depth_m.clamp(0.0, self.geometry().outer_radius_m()))),
                 MAX_ITERATIONS,
-                &|h| (self.forces_in_rut(h, slip, slip_angle_rad, Some(r)), None),
+                &|h, _| (self.forces_in_rut(h, slip, slip_angle_rad, Some(r)), None),
             ),
             _ => self.equilibrium(load_n, slip, slip_angle_rad, warm_start_m),
         }
@@ -100,12 +104,24 @@ impl WheelTerrain {
         warm_start_m: Option<f64>,
         max_iterations: usize,
     ) -> Result<Equilibrium> {
-        self.solve_load_with(load_n, slip, slip_angle_rad, warm_start_m, max_iterations, &|h| {
-            self.forces_and_load_rate(h, slip, slip_angle_rad)
-        })
+        self.solve_load_with(
+            load_n,
+            slip,
+            slip_angle_rad,
+            warm_start_m,
+            max_iterations,
+            &|h, rate| {
+                if rate {
+                    self.forces_and_load_rate(h, slip, slip_angle_rad)
+                } else {
+                    (self.forces(h, slip, slip_angle_rad), None)
+                }
+            },
+        )
     }
 
-    /// The solve with forces (and the load rate, where there is one) from `eval`.
+    /// The solve with forces from `eval`, which also gives the load rate, where there is
+    /// one, when its second argument asks for it.
     fn solve_load_with(
         &self,
         load_n: f64,
@@ -113,7 +129,7 @@ impl WheelTerrain {
         slip_angle_rad: f64,
         warm_start_m: Option<f64>,
         max_iterations: usize,
-        eval: &dyn Fn(f64) -> (WheelForces, Option<f64>),
+        eval: &dyn Fn(f64, bool) -> (WheelForces, Option<f64>),
     ) -> Result<Equilibrium> {
         positive("load_n", load_n)?;
         check_operating_point(slip, slip_angle_rad)?;
@@ -129,9 +145,11 @@ impl WheelTerrain {
         let p0 = self.sinkage_exponent(slip) + 0.5;
         let mut best: Option<(f64, WheelForces)> = None;
         let mut iterations = 0;
+        // Whether the next evaluation needs the load rate: not where it will converge.
+        let mut want_rate = true;
         for it in 1..=max_iterations {
             iterations = it;
-            let (f, rate) = eval(h);
+            let (f, rate) = eval(h, want_rate);
             let fz = f.fz_n;
             let resid = (fz - load_n).abs();
             if best.is_none_or(|(r, _)| resid < r) {
@@ -168,6 +186,11 @@ impl WheelTerrain {
                 _ => None,
             };
             let slope = newton.or(secant).unwrap_or(p0);
+            // A Newton step from a relative residual ε lands within about 10⁻² ε² (ln Fz is
+            // nearly linear in ln hs), below the tolerance for ε ≤ `NEWTON_LANDS`: the
+            // evaluation there only confirms, and needs no rate. Should it not converge after
+            // all, the step from it is the secant.
+            want_rate = !(newton.is_some() && resid <= NEWTON_LANDS * load_n);
             prev = Some((h, fz));
             let mut next = if fz > 0.0 {
                 h * (load_n / fz).powf(1.0 / slope)
@@ -190,11 +213,11 @@ impl WheelTerrain {
                 };
             }
             // Regula falsi in log space once bracketed, when the secant stalls.
-            if !hi.is_nan() && lo > 0.0 && f_lo > 0.0 && (next - h).abs() < 1e-15 * h_max {
+            if !hi.is_nan() && lo > 0.0 && f_lo > 0.0 && (next - h).abs() < 1e-15 * h {
                 let t = (load_n / f_lo).ln() / (f_hi / f_lo).ln();
                 next = lo * (hi / lo).powf(t);
             }
-            if (next - h).abs() <= 1e-15 * h_max {
+            if (next - h).abs() <= 1e-15 * h {
                 break;
             }
             h = next;
@@ -238,6 +261,28 @@ mod tests {
     use crate::PhysicsError;
     use crate::soil::preset;
     use crate::wheel::{ContactParams, WheelGeometry, WheelTerrain};
+
+    #[test]
+    fn regression_a_60_m_wheel_converges() {
+        // A radius and width given in millimetres for metres (60, 100): the sinkage of
+        // 10⁻⁷ m made cos θ − cos θf cancel to eight digits, Fz noisy at 10⁻⁷ W, and the
+        // solve stopped after two evaluations ("did not converge in 2 iterations").
+        let m = WheelTerrain::new(
+            WheelGeometry::smooth(60.0, 100.0).unwrap(),
+            preset("kls1").unwrap(),
+            ContactParams::default(),
+            9.81,
+        )
+        .unwrap();
+        for (load, slip) in [(48.0, 0.5), (48.0, 0.1), (1.0, 0.0), (10.0, -0.5), (1e6, 0.3)] {
+            let e = m.equilibrium(load, slip, 0.0, None).unwrap();
+            assert!(
+                (e.forces.fz_n - load).abs() <= super::LOAD_TOLERANCE * load,
+                "{load} {slip}: {e:?}"
+            );
+            assert!(e.iterations <= 6, "{load} {slip}: {} evaluations", e.iterations);
+        }
+    }
 
     #[test]
     fn an_unconverged_solve_reports_its_evaluations_and_best_residual() {

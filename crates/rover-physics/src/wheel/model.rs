@@ -4,10 +4,10 @@
 use super::geometry::WheelGeometry;
 use super::stress::{
     Angles, bulldozing_coefficients, bulldozing_resistance, entry_angle, equivalent_stress, exit_angle,
-    max_stress_angle, normal_stress_cos, pressure,
+    max_stress_angle, normal_stress_vers, pressure,
 };
 use crate::error::{PhysicsError, Range, Result, check, positive};
-use crate::numeric::GaussLegendre;
+use crate::numeric::{GaussLegendre, sin_cos_vers};
 use crate::soil::{PressureSinkage, Soil, janosi_hanamoto, janosi_hanamoto_with_decay};
 
 mod lug;
@@ -431,7 +431,13 @@ impl WheelTerrain {
         let tip_share = if self.geom.has_grousers() { mu } else { 1.0 };
         let tip_part = Distribution::new::<RATE>(tip, rs, tip_share * k, true, self.contact.rebound_ratio);
         let tan_beta = slip_angle_rad.tan();
-        let node = self.node_terms(tip.entry, (tip_part.sin_entry, tip_part.cos_entry), rs, slip, tan_beta);
+        let node = self.node_terms(
+            tip.entry,
+            (tip_part.sin_entry, tip_part.cos_entry, tip_part.vers_entry),
+            rs,
+            slip,
+            tan_beta,
+        );
         let mut s = Sums::default();
         let has_rate = if reversals.iter().all(Option::is_none) {
             // Without a shear reversal the integrands are linear in σe = μ σt + (1 − μ) σc
@@ -498,8 +504,10 @@ impl WheelTerrain {
         let d_rear = rates.max - rates.exit;
         for &(t, wt) in &self.rule.maps[1] {
             let th = a.entry - front * t;
-            let (sin_t, cos_t) = th.sin_cos();
-            let z = d.radius_m * (cos_t - d.cos_entry);
+            let trig = sin_cos_vers(th);
+            let (sin_t, _, vers_t) = trig;
+            // r (cos θ − cos θf) without the cancellation of the cosines.
+            let z = d.radius_m * (d.vers_entry - vers_t);
             let sigma = pressure(d.modulus, z, n);
             // z and σ = k zⁿ at front node i; the rear node shares them.
             let d_th = rates.entry - d_front * t;
@@ -516,18 +524,17 @@ impl WheelTerrain {
                     sigma: d_sigma,
                     tip_entry: tip_rates.entry,
                 };
-                node.add::<RATE>(s, wt * front, th, sin_t, cos_t, sigma, d.envelope, rate);
+                node.add::<RATE>(s, wt * front, th, trig, sigma, d.envelope, rate);
             }
             if rear > 0.0 {
                 let th = a.exit + rear * t;
-                let (sin_t, cos_t) = th.sin_cos();
                 let rate = NodeRates {
                     weight: wt * d_rear,
                     theta: rates.exit + d_rear * t,
                     sigma: d_sigma,
                     tip_entry: tip_rates.entry,
                 };
-                node.add::<RATE>(s, wt * rear, th, sin_t, cos_t, sigma, d.envelope, rate);
+                node.add::<RATE>(s, wt * rear, th, sin_cos_vers(th), sigma, d.envelope, rate);
             }
         }
     }
@@ -570,7 +577,7 @@ impl WheelTerrain {
 
         let mu = self.geom.area_ratio();
         let (rs, r) = (self.geom.outer_radius_m(), self.geom.radius_m());
-        let cos_rim_entry = rim.map_or(1.0, |a| a.entry.cos());
+        let vers_rim_entry = rim.map_or(0.0, |a| sin_cos_vers(a.entry).2);
         for w in bp.windows(2) {
             let (a, sa) = w[0];
             let (bb, sb) = w[1];
@@ -580,16 +587,18 @@ impl WheelTerrain {
             }
             for &(t, wt) in self.rule.piece(sa, sb) {
                 let th = a + len * t;
-                let (sin_t, cos_t) = th.sin_cos();
-                let sigma_tip = normal_stress_cos(th, cos_t, tip, node.cos_entry, rs, k, n);
+                let trig = sin_cos_vers(th);
+                let sigma_tip = normal_stress_vers(th, trig.2, tip, node.vers_entry, rs, k, n);
                 let sigma = match rim {
-                    Some(rim) => {
-                        equivalent_stress(mu, sigma_tip, normal_stress_cos(th, cos_t, rim, cos_rim_entry, r, k, n))
-                    }
+                    Some(rim) => equivalent_stress(
+                        mu,
+                        sigma_tip,
+                        normal_stress_vers(th, trig.2, rim, vers_rim_entry, r, k, n),
+                    ),
                     None if self.geom.has_grousers() => mu * sigma_tip,
                     None => sigma_tip,
                 };
-                node.add::<false>(s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
+                node.add::<false>(s, wt * len, th, trig, sigma, true, NodeRates::default());
             }
         }
     }
@@ -603,6 +612,8 @@ struct Distribution {
     radius_m: f64,
     sin_entry: f64,
     cos_entry: f64,
+    /// 1 − cos θf.
+    vers_entry: f64,
     /// k times the area share: 1 on a smooth rim, μ on the lug tips, 1 − μ on the rim.
     modulus: f64,
     /// Whether the cohesion and the side bulldozing act here: they belong to the whole
@@ -616,7 +627,7 @@ impl Distribution {
     /// and θm = (a0 + a1 λ) θf, with h the sinkage of this rim (dh/dhs = 1).
     #[inline(always)]
     fn new<const RATE: bool>(angles: Angles, radius_m: f64, modulus: f64, envelope: bool, kappa: f64) -> Self {
-        let (sin_entry, cos_entry) = angles.entry.sin_cos();
+        let (sin_entry, cos_entry, vers_entry) = sin_cos_vers(angles.entry);
         let rates = if RATE {
             let entry = 1.0 / (radius_m * sin_entry);
             let exit = if kappa > 0.0 {
@@ -639,6 +650,7 @@ impl Distribution {
             radius_m,
             sin_entry,
             cos_entry,
+            vers_entry,
             modulus,
             envelope,
         }
@@ -669,6 +681,8 @@ struct NodeTerms {
     entry: f64,
     sin_entry: f64,
     cos_entry: f64,
+    /// 1 − cos θf.
+    vers_entry: f64,
     rs: f64,
     /// vx/(rω): 1 − λ driving, 1/(1 + λ) braking.
     velocity_ratio: f64,
@@ -694,7 +708,7 @@ impl WheelTerrain {
     fn node_terms(
         &self,
         entry: f64,
-        (sin_entry, cos_entry): (f64, f64),
+        (sin_entry, cos_entry, vers_entry): (f64, f64, f64),
         rs: f64,
         slip: f64,
         tan_beta: f64,
@@ -703,6 +717,7 @@ impl WheelTerrain {
             entry,
             sin_entry,
             cos_entry,
+            vers_entry,
             rs,
             velocity_ratio: super::slip::velocity_ratio(slip),
             tan_beta,
@@ -743,8 +758,7 @@ impl NodeTerms {
         s: &mut Sums,
         wq: f64,
         th: f64,
-        sin_t: f64,
-        cos_t: f64,
+        (sin_t, cos_t, vers_t): (f64, f64, f64),
         sigma: f64,
         envelope: bool,
         rate: NodeRates,
@@ -819,7 +833,7 @@ impl NodeTerms {
             s.tx += wq * tau_y * cos_t;
             s.tz += wq * tau_y * sin_t;
             if envelope && self.bulldozing {
-                let z = self.rs * (cos_t - self.cos_entry);
+                let z = self.rs * (self.vers_entry - vers_t);
                 let rb = bulldozing_resistance(z, self.cohesion_pa, self.unit_weight, self.d1, self.d2);
                 s.fy_bulldozing += wq * rb * (self.rs - z * cos_t);
             }

@@ -4,19 +4,24 @@
 //! toward the direction of travel: the entry angle θf > 0 is at the front, the exit angle
 //! θr ≤ 0 at the back.
 
+use crate::numeric::sin_cos_vers;
+
 /// Entry angle θf = acos(1 − hs/r) \[rad\] for sinkage hs ∈ [0, r] \[m\] of a rim of radius
 /// r \[m\] (docs/model.md §3).
+///
+/// Computed as 2 asin(√(hs/2r)), the same angle without the rounding of 1 − hs/r, which
+/// leaves only eight digits of θf at hs/r = 10⁻⁹ (a large wheel on firm soil).
 #[inline]
 pub fn entry_angle(sinkage_m: f64, radius_m: f64) -> f64 {
-    (1.0 - sinkage_m / radius_m).clamp(-1.0, 1.0).acos()
+    2.0 * (0.5 * sinkage_m / radius_m).clamp(0.0, 1.0).sqrt().asin()
 }
 
 /// Exit angle θr = −acos(1 − κ hs/r) \[rad\] with rebound ratio κ ∈ [0, 1] (docs/model.md §3);
-/// κ = 0 gives θr = 0, the seed's implicit choice.
+/// κ = 0 gives θr = 0, the seed's implicit choice. Computed as [`entry_angle`] is.
 #[inline]
 pub fn exit_angle(sinkage_m: f64, radius_m: f64, rebound_ratio: f64) -> f64 {
     // `0.0 - x` rather than `-x`: no negative zero in tables when κ = 0.
-    0.0 - (1.0 - rebound_ratio * sinkage_m / radius_m).clamp(-1.0, 1.0).acos()
+    0.0 - entry_angle(rebound_ratio * sinkage_m, radius_m)
 }
 
 /// Angle of maximum normal stress θm = (a0 + a1 λ) θf \[rad\] (Wong & Reece 1967; defaults
@@ -26,10 +31,11 @@ pub fn max_stress_angle(entry_angle_rad: f64, slip: f64, a0: f64, a1: f64) -> f6
     (a0 + a1 * slip) * entry_angle_rad
 }
 
-/// Local sinkage z(θ) = r (cos θ − cos θf) \[m\] of the rim point at angle θ.
+/// Local sinkage z(θ) = r (cos θ − cos θf) \[m\] of the rim point at angle θ, as
+/// r (vers θf − vers θ) with the versine 1 − cos (see [`normal_stress_vers`]).
 #[inline]
 pub fn local_sinkage(theta_rad: f64, entry_angle_rad: f64, radius_m: f64) -> f64 {
-    radius_m * (theta_rad.cos() - entry_angle_rad.cos())
+    radius_m * (sin_cos_vers(entry_angle_rad).2 - sin_cos_vers(theta_rad).2)
 }
 
 /// Normal stress σ(θ) \[Pa\] on a rim of radius r (seed eq. 8, docs/model.md §3), for a
@@ -43,25 +49,26 @@ pub fn local_sinkage(theta_rad: f64, entry_angle_rad: f64, radius_m: f64) -> f64
 /// cos θ − (cos θf)^n. Zero outside [θr, θf].
 #[inline]
 pub fn normal_stress(theta_rad: f64, angles: &Angles, radius_m: f64, modulus: f64, n: f64) -> f64 {
-    normal_stress_cos(
+    normal_stress_vers(
         theta_rad,
-        theta_rad.cos(),
+        sin_cos_vers(theta_rad).2,
         angles,
-        angles.entry.cos(),
+        sin_cos_vers(angles.entry).2,
         radius_m,
         modulus,
         n,
     )
 }
 
-/// [`normal_stress`] with cos θ and cos θf already at hand (the quadrature loop has them):
-/// one cosine fewer per node in the front region.
+/// [`normal_stress`] with the versines 1 − cos θ and 1 − cos θf already at hand (the
+/// quadrature loop has them, [`sin_cos_vers`]): the local sinkage is
+/// r (vers θf − vers θ), which keeps its precision where cos θ − cos θf would cancel.
 #[inline(always)]
-pub fn normal_stress_cos(
+pub fn normal_stress_vers(
     theta_rad: f64,
-    cos_theta: f64,
+    vers_theta: f64,
     angles: &Angles,
-    cos_entry: f64,
+    vers_entry: f64,
     radius_m: f64,
     modulus: f64,
     n: f64,
@@ -70,12 +77,12 @@ pub fn normal_stress_cos(
     if theta_rad > entry || theta_rad < exit {
         return 0.0;
     }
-    let cos_e = if theta_rad >= max {
-        cos_theta
+    let vers_e = if theta_rad >= max {
+        vers_theta
     } else {
-        (entry - (theta_rad - exit) * (entry - max) / (max - exit)).cos()
+        sin_cos_vers(entry - (theta_rad - exit) * (entry - max) / (max - exit)).2
     };
-    pressure(modulus, radius_m * (cos_e - cos_entry), n)
+    pressure(modulus, radius_m * (vers_entry - vers_e), n)
 }
 
 /// The pressure–sinkage law σ = k z^n \[Pa\] at local sinkage z \[m\]; zero for z ≤ 0.

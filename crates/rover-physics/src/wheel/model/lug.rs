@@ -5,6 +5,7 @@
 
 use super::{ContactParams, WheelForces, WheelTerrain};
 use crate::error::Result;
+use crate::numeric::sin_cos_vers;
 use crate::soil::{Soil, janosi_hanamoto};
 use crate::wheel::geometry::WheelGeometry;
 use crate::wheel::stress::entry_angle;
@@ -114,16 +115,15 @@ impl WheelTerrain {
             return out;
         }
         let exit = if he > 0.0 { out.angles.exit } else { 0.0 };
-        let cos_tip = tip.cos();
-        let sin_tip = tip.sin();
+        let (sin_tip, _, vers_tip) = sin_cos_vers(tip);
         let q = super::super::slip::velocity_ratio(slip);
         let (c, k) = (self.soil.cohesion_pa(), self.soil.shear_modulus_x_m());
         let (mut fx, mut fz, mut ty) = (0.0, 0.0, 0.0);
         let len = tip - exit;
         for &(t, w) in &self.rule.maps[3] {
             let th = exit + len * t;
-            let (sin_t, cos_t) = th.sin_cos();
-            let zt = rs * (cos_t - cos_tip);
+            let (sin_t, cos_t, vers_t) = sin_cos_vers(th);
+            let zt = rs * (vers_tip - vers_t);
             if zt <= 0.0 {
                 continue;
             }

@@ -2,6 +2,7 @@
 //! Wong's unload–reload law below the rut's floor (multipass).
 
 use super::{NodeRates, Sums, WheelForces, WheelTerrain, shear_sign_changes};
+use crate::numeric::sin_cos_vers;
 use crate::wheel::stress::{Angles, entry_angle, equivalent_stress, exit_angle, max_stress_angle, pressure};
 
 /// Wong's repetitive-loading law (Wong, Theory of Ground Vehicles, 4th ed., 2008, §2.4.3;
@@ -184,10 +185,10 @@ impl WheelTerrain {
         let bp = &mut bp[..nb];
         bp.sort_by(|x, y| x.0.total_cmp(&y.0));
         let tan_beta = slip_angle_rad.tan();
-        let node = self.node_terms(tip.entry, tip.entry.sin_cos(), rs, slip, tan_beta);
+        let node = self.node_terms(tip.entry, sin_cos_vers(tip.entry), rs, slip, tan_beta);
         // σ of one distribution at θ: the front's local depth at θ, or at the rear's
         // equivalent angle θe (seed eq. 8), shifted to absolute depth.
-        let stress = |th: f64, a: &Angles, radius: f64, local: &RutLocal| -> f64 {
+        let stress = |th: f64, a: &Angles, vers_entry: f64, radius: f64, local: &RutLocal| -> f64 {
             if th > a.entry || th < a.exit {
                 return 0.0;
             }
@@ -196,12 +197,14 @@ impl WheelTerrain {
             } else {
                 a.entry - (th - a.exit) * (a.entry - a.max) / (a.max - a.exit)
             };
-            let z = radius * (te.cos() - a.entry.cos());
+            let z = radius * (vers_entry - sin_cos_vers(te).2);
             if z <= 0.0 {
                 return 0.0;
             }
             local.pressure(k, n, z + local.ze)
         };
+        let tip_vers = node.vers_entry;
+        let rim_vers = rim.map_or(0.0, |a| sin_cos_vers(a.entry).2);
         let mu = self.geom.area_ratio();
         let mut s = Sums::default();
         for w in bp.windows(2) {
@@ -213,14 +216,14 @@ impl WheelTerrain {
             }
             for &(t, wt) in self.rule.piece(slo, shi) {
                 let th = lo + len * t;
-                let (sin_t, cos_t) = th.sin_cos();
-                let st = stress(th, &tip, rs, &tip_rut);
+                let trig = sin_cos_vers(th);
+                let st = stress(th, &tip, tip_vers, rs, &tip_rut);
                 let sigma = match &rim {
-                    Some(rim) => equivalent_stress(mu, st, stress(th, rim, r, &rim_rut)),
+                    Some(rim) => equivalent_stress(mu, st, stress(th, rim, rim_vers, r, &rim_rut)),
                     None if lugged => mu * st,
                     None => st,
                 };
-                node.add::<false>(&mut s, wt * len, th, sin_t, cos_t, sigma, true, NodeRates::default());
+                node.add::<false>(&mut s, wt * len, th, trig, sigma, true, NodeRates::default());
             }
         }
         let rb = rs * b;
