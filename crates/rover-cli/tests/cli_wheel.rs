@@ -45,6 +45,59 @@ fn wheel_json_has_the_documented_keys() {
 }
 
 #[test]
+fn regression_a_radius_in_millimetres_is_warned_about() {
+    // `--wheel-radius-m 60` meant 60 mm: computed, with one warning line naming the flag.
+    let o = run(&[
+        "wheel",
+        "--wheel-radius-m",
+        "60",
+        "--wheel-width-m",
+        "0.10",
+        "--load-n",
+        "48",
+        "--slip",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert_eq!(e.trim_end().lines().count(), 1, "{e}");
+    assert!(
+        e.starts_with("warning: --wheel-radius-m = 60 m is outside the plausible range [0.01, 1] m"),
+        "{e}"
+    );
+    // A plausible wheel says nothing.
+    let mut args = BASE.to_vec();
+    args.extend(["--slip", "0.5"]);
+    let o = run(&args);
+    assert!(o.status.success() && stderr(&o).is_empty(), "{}", stderr(&o));
+}
+
+#[test]
+fn regression_a_60_m_by_100_m_wheel_converges() {
+    // Both lengths in millimetres for metres: the solve stopped with "did not converge in 2
+    // iterations"; it converges, with a warning for each length.
+    let o = run(&[
+        "wheel",
+        "--wheel-radius-m",
+        "60",
+        "--wheel-width-m",
+        "100",
+        "--load-n",
+        "48",
+        "--slip",
+        "0.5",
+        "--format",
+        "json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert_eq!(e.lines().filter(|l| l.starts_with("warning: ")).count(), 2, "{e}");
+    assert!(e.contains("--wheel-width-m = 100 m"), "{e}");
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!((v["normal_force_n"].as_f64().unwrap() - 48.0).abs() < 48.0 * 1e-7);
+}
+
+#[test]
 fn a_load_the_wheel_cannot_carry_exits_nonzero_with_one_line() {
     let o = run(&[
         "wheel",

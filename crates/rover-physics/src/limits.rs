@@ -75,6 +75,37 @@ pub const MAX_PANEL_AREA_M2: f64 = 1e4;
 /// height, grouser height) \[m\]: 20 m, twice the largest vehicle ever proposed for the Moon.
 pub const MAX_ROVER_LENGTH_M: f64 = 20.0;
 
+/// Plausible rim radius of a small planetary rover's wheel \[m\]: 1 cm to 1 m. The
+/// smallest rovers flown or built ride on wheels of a few centimetres' radius, Sojourner's are
+/// 6.5 cm, Curiosity's 25 cm and the Apollo Lunar Roving Vehicle's 41 cm. Outside, the value
+/// is computed but warned about: most often a length in millimetres given for metres.
+pub const PLAUSIBLE_WHEEL_RADIUS_M: (f64, f64) = (0.01, 1.0);
+
+/// Plausible wheel width of a small planetary rover \[m\]: 5 mm to 1 m (Sojourner's
+/// wheels are 6 cm wide, Curiosity's 40 cm, the Lunar Roving Vehicle's 23 cm).
+pub const PLAUSIBLE_WHEEL_WIDTH_M: (f64, f64) = (0.005, 1.0);
+
+/// One line per wheel dimension outside its plausible range for small rovers
+/// ([`PLAUSIBLE_WHEEL_RADIUS_M`], [`PLAUSIBLE_WHEEL_WIDTH_M`]), naming the key, the value and
+/// the range; empty where both are plausible. Such a wheel is valid and computed; the
+/// warning catches a unit slip (60 for 0.06 m).
+pub fn wheel_size_warnings(radius_key: &str, radius_m: f64, width_key: &str, width_m: f64) -> Vec<String> {
+    let mut out = Vec::new();
+    for (key, v, (lo, hi)) in [
+        (radius_key, radius_m, PLAUSIBLE_WHEEL_RADIUS_M),
+        (width_key, width_m, PLAUSIBLE_WHEEL_WIDTH_M),
+    ] {
+        if !(lo..=hi).contains(&v) {
+            out.push(format!(
+                "{key} = {} m is outside the plausible range [{lo}, {hi}] m of a small rover's wheel \
+                 (a length in millimetres given for metres?); computing it anyway (docs/limits.md)",
+                short_num(v)
+            ));
+        }
+    }
+    out
+}
+
 /// Largest rover or wheel mass \[kg\]: 10⁵ kg.
 pub const MAX_ROVER_MASS_KG: f64 = 1e5;
 

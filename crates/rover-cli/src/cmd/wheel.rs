@@ -217,6 +217,21 @@ impl WheelFlags {
             thickness_m: self.grouser_thickness.or(file.grouser_thickness_m).unwrap_or(0.0),
         };
         let geometry = WheelGeometry::new(radius, width, grousers).context("wheel")?;
+        let (radius_key, width_key) = (
+            if self.radius.is_some() {
+                "--wheel-radius-m"
+            } else {
+                "radius_m"
+            },
+            if self.width.is_some() {
+                "--wheel-width-m"
+            } else {
+                "width_m"
+            },
+        );
+        for w in rover_physics::limits::wheel_size_warnings(radius_key, radius, width_key, width) {
+            eprintln!("warning: {w}");
+        }
         let soil = match (&file.soil, &self.soil, &self.soil_file) {
             (Some(s), None, None) => s
                 .validate(
