@@ -22,6 +22,9 @@ pub use rut::{RepetitiveLoading, Rut};
 /// 512-node reference over the tested domain (see `tests/wheel_model.rs`).
 pub const DEFAULT_NODES: usize = 8;
 
+/// Nodes whose angles and stresses are computed in one pass before their terms are summed.
+const CHUNK: usize = 16;
+
 /// How the longitudinal and lateral shear combine.
 ///
 /// Without a slip angle (jy = 0) the two are the same law, bit for bit. With one, only the
@@ -502,39 +505,45 @@ impl WheelTerrain {
         let rear = a.max - a.exit;
         let d_front = rates.entry - rates.max;
         let d_rear = rates.max - rates.exit;
-        for &(t, wt) in &self.rule.maps[1] {
-            let th = a.entry - front * t;
-            let trig = sin_cos_vers(th);
-            let (sin_t, _, vers_t) = trig;
-            // r (cos θ − cos θf) without the cancellation of the cosines.
-            let z = d.radius_m * (d.vers_entry - vers_t);
-            let sigma = pressure(d.modulus, z, n);
-            // z and σ = k zⁿ at front node i; the rear node shares them.
-            let d_th = rates.entry - d_front * t;
-            let d_sigma = if RATE && z > 0.0 {
-                let dz = d.radius_m * (d.sin_entry * rates.entry - sin_t * d_th);
-                n * sigma * dz / z
-            } else {
-                0.0
-            };
-            if front > 0.0 {
-                let rate = NodeRates {
-                    weight: wt * d_front,
-                    theta: d_th,
-                    sigma: d_sigma,
-                    tip_entry: tip_rates.entry,
-                };
-                node.add::<RATE>(s, wt * front, th, trig, sigma, d.envelope, rate);
+        for chunk in self.rule.maps[1].chunks(CHUNK) {
+            // The front nodes' angles and powers first, in a loop of their own: the library
+            // calls of ln and exp then have little to save and restore around them.
+            let mut front_nodes = [((0.0, 0.0, 0.0), 0.0, 0.0); CHUNK];
+            for (slot, &(t, _)) in front_nodes.iter_mut().zip(chunk) {
+                let trig = sin_cos_vers(a.entry - front * t);
+                // r (cos θ − cos θf) without the cancellation of the cosines.
+                let z = d.radius_m * (d.vers_entry - trig.2);
+                *slot = (trig, z, pressure(d.modulus, z, n));
             }
-            if rear > 0.0 {
-                let th = a.exit + rear * t;
-                let rate = NodeRates {
-                    weight: wt * d_rear,
-                    theta: rates.exit + d_rear * t,
-                    sigma: d_sigma,
-                    tip_entry: tip_rates.entry,
+            for (&(t, wt), &(trig, z, sigma)) in chunk.iter().zip(&front_nodes) {
+                let th = a.entry - front * t;
+                // z and σ = k zⁿ at front node i; the rear node shares them.
+                let d_th = rates.entry - d_front * t;
+                let d_sigma = if RATE && z > 0.0 {
+                    let dz = d.radius_m * (d.sin_entry * rates.entry - trig.0 * d_th);
+                    n * sigma * dz / z
+                } else {
+                    0.0
                 };
-                node.add::<RATE>(s, wt * rear, th, sin_cos_vers(th), sigma, d.envelope, rate);
+                if front > 0.0 {
+                    let rate = NodeRates {
+                        weight: wt * d_front,
+                        theta: d_th,
+                        sigma: d_sigma,
+                        tip_entry: tip_rates.entry,
+                    };
+                    node.add::<RATE>(s, wt * front, th, trig, sigma, d.envelope, rate);
+                }
+                if rear > 0.0 {
+                    let th = a.exit + rear * t;
+                    let rate = NodeRates {
+                        weight: wt * d_rear,
+                        theta: rates.exit + d_rear * t,
+                        sigma: d_sigma,
+                        tip_entry: tip_rates.entry,
+                    };
+                    node.add::<RATE>(s, wt * rear, th, sin_cos_vers(th), sigma, d.envelope, rate);
+                }
             }
         }
     }
