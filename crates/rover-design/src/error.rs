@@ -77,6 +77,48 @@ pub enum DesignError {
     Physics(#[from] PhysicsError),
 }
 
+impl DesignError {
+    /// The key a range or consistency error names (`platform.mass_kg`), if it names one.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            DesignError::OutOfRange { field, .. }
+            | DesignError::Inconsistent { field, .. }
+            | DesignError::BadValue { field, .. }
+            | DesignError::Physics(PhysicsError::OutOfRange { field, .. })
+            | DesignError::Physics(PhysicsError::Inconsistent { field, .. }) => Some(field),
+            _ => None,
+        }
+    }
+
+    /// What is wrong, without the key: the value and the valid range, or the reason.
+    pub fn detail(&self) -> String {
+        match self {
+            DesignError::OutOfRange { value, range, .. }
+            | DesignError::Physics(PhysicsError::OutOfRange { value, range, .. }) => {
+                format!("{} is out of range: valid range is {range}", short_num(*value))
+            }
+            DesignError::Inconsistent { reason, .. }
+            | DesignError::Physics(PhysicsError::Inconsistent { reason, .. }) => reason.clone(),
+            DesignError::BadValue { value, reason, .. } => format!("{}: {reason}", short_num(*value)),
+            other => other.to_string(),
+        }
+    }
+
+    /// The error with its key put inside `table` (`mass_kg` → `platform.mass_kg`,
+    /// `slope_deg` with `states[2]` → `states[2].slope_deg`).
+    pub fn within(mut self, table: &str) -> DesignError {
+        match &mut self {
+            DesignError::OutOfRange { field, .. }
+            | DesignError::Inconsistent { field, .. }
+            | DesignError::BadValue { field, .. }
+            | DesignError::Physics(PhysicsError::OutOfRange { field, .. })
+            | DesignError::Physics(PhysicsError::Inconsistent { field, .. }) => *field = format!("{table}.{field}"),
+            _ => {}
+        }
+        self
+    }
+}
+
 /// Result alias of the design crate.
 pub type Result<T> = std::result::Result<T, DesignError>;
 

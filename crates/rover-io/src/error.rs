@@ -64,6 +64,12 @@ pub enum IoError {
         /// What is wrong, with the value and the valid range.
         message: String,
     },
+    /// A soil named neither a preset nor an existing file.
+    #[error("soil '{name}' is neither a preset ({}) nor an existing file", rover_physics::soil::PRESET_NAMES.join(", "))]
+    UnknownSoil {
+        /// The name or path given.
+        name: String,
+    },
     /// Rendering a plot failed.
     #[error("plot {path}: {message}")]
     Plot {

@@ -132,18 +132,37 @@ pub struct RoverFile {
 }
 
 /// Where a key sits in a TOML text: the 1-based line of `path` (table names, then the key),
-/// found through the parser's spans. `None` if the key is absent.
+/// found through the parser's spans. A segment that is a number indexes an array (an array
+/// of tables: `["states", "2", "slope_deg"]`); segments past a value that is not a table
+/// (`["design", "radius_m", "min"]`, an element of an array of numbers) give the line of
+/// that value's key. `None` if the key is absent.
 pub fn key_line(text: &str, path: &[&str]) -> Option<usize> {
     let doc = toml::de::DeTable::parse(text).ok()?;
-    let mut table = doc.get_ref();
-    for (i, seg) in path.iter().enumerate() {
-        let (k, v) = table.iter().find(|(k, _)| k.get_ref().as_ref() == *seg)?;
-        if i + 1 == path.len() {
-            return Some(text[..k.span().start].matches('\n').count() + 1);
-        }
-        table = v.get_ref().as_table()?;
+    let line_of = |start: usize| text[..start].matches('\n').count() + 1;
+    let mut value: Option<&toml::de::DeValue> = None;
+    let mut line = None;
+    for seg in path {
+        let next = match value {
+            None => doc.get_ref().iter().find(|(k, _)| k.get_ref().as_ref() == *seg),
+            Some(toml::de::DeValue::Table(t)) => t.iter().find(|(k, _)| k.get_ref().as_ref() == *seg),
+            Some(toml::de::DeValue::Array(a)) => match seg.parse::<usize>() {
+                Ok(i) => {
+                    let v = a.get(i)?;
+                    if matches!(v.get_ref(), toml::de::DeValue::Table(_)) {
+                        value = Some(v.get_ref());
+                        continue;
+                    }
+                    return line;
+                }
+                Err(_) => return line,
+            },
+            Some(_) => return line,
+        };
+        let (k, v) = next?;
+        line = Some(line_of(k.span().start));
+        value = Some(v.get_ref());
     }
-    None
+    line
 }
 
 /// The file key (table path) that a rover-model field name comes from.

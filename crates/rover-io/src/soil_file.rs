@@ -197,10 +197,45 @@ pub fn load_soil_with_contact(path: &Path) -> Result<(Soil, Option<crate::Contac
     Ok((SoilFile::parse(&text, path)?, None))
 }
 
+/// The one soil lookup of every command, the study file and Python: the preset `name`
+/// (case-insensitive: `KLS1` is `kls1`), or else the soil file at `name`, resolved against
+/// `base` when relative (a study file's folder; `Path::new("")` for the working folder), with
+/// the `[contact]` of a calibrated wheel file ([`load_soil_with_contact`]). The name the
+/// outputs record is the preset's own, or the path as written.
+pub fn soil_by_name(name: &str, base: &Path) -> Result<(String, Soil, Option<crate::ContactFile>)> {
+    if let Some(s) = rover_physics::soil::preset(name) {
+        return Ok((s.name().to_string(), s, None));
+    }
+    let full = base.join(name);
+    if !name.is_empty() && full.exists() {
+        let (soil, contact) = load_soil_with_contact(&full)?;
+        return Ok((name.to_string(), soil, contact));
+    }
+    Err(IoError::UnknownSoil { name: name.into() })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use rover_physics::soil::{PRESET_NAMES, preset};
+
+    #[test]
+    fn regression_a_preset_name_is_found_whatever_its_case() {
+        for name in ["kls1", "KLS1", "Kls1", "LUNAR-NOMINAL"] {
+            let (n, s, c) = soil_by_name(name, Path::new("")).unwrap();
+            assert_eq!(n, name.to_ascii_lowercase());
+            assert_eq!(s.name(), n);
+            assert!(c.is_none());
+        }
+        for name in PRESET_NAMES {
+            assert_eq!(preset(&name.to_uppercase()).unwrap().name(), *name);
+        }
+        let e = soil_by_name("kls9", Path::new("")).unwrap_err().to_string();
+        assert!(
+            e.contains("'kls9'") && e.contains("kls1") && e.contains("existing file"),
+            "{e}"
+        );
+    }
 
     #[test]
     fn every_preset_round_trips_through_toml() {

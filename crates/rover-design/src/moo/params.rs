@@ -149,10 +149,14 @@ impl Nsga2Params {
         if let Some(p) = self.pm_prob_var {
             check("pm_prob_var", p, unit)?;
         }
-        let eta = Range::ClosedOpen(0.0, f64::INFINITY);
+        let eta = Range::ClosedOpen(0.0, 1e4);
         check("sbx_eta", self.sbx_eta, eta)?;
         check("pm_eta", self.pm_eta, eta)?;
-        check("duplicate_eps", self.duplicate_eps, eta)?;
+        check(
+            "duplicate_eps",
+            self.duplicate_eps,
+            Range::ClosedOpen(0.0, f64::INFINITY),
+        )?;
         if self.max_mating_rounds < 1 {
             return Err(DesignError::OutOfRange {
                 field: "max_mating_rounds".into(),

@@ -51,8 +51,8 @@ pub struct StateMetrics {
 /// The fraction of the daylight a rover can drive: the surplus of the supply over the
 /// always-on avionics, over the drive power, clamped to [0, 1]; with what sets it. Zero
 /// when the avionics alone take the whole supply.
-pub fn drive_fraction(power_obtained_w: f64, avionics_w: f64, drive_power_w: f64) -> (f64, &'static str) {
-    let surplus = power_obtained_w - avionics_w;
+pub fn drive_fraction(power_obtained_w: f64, avionics_power_w: f64, drive_power_w: f64) -> (f64, &'static str) {
+    let surplus = power_obtained_w - avionics_power_w;
     if surplus <= 0.0 {
         (0.0, "avionics exceed supply")
     } else if drive_power_w <= surplus {
@@ -177,12 +177,12 @@ pub fn rover_params(
     p.wheelbase_m = platform.wheelbase_m;
     p.track_m = platform.track_m;
     p.com_m = [
-        platform.cg_forward_m,
+        platform.com_forward_m,
         0.0,
-        platform.cg_height_m - wheel.outer_radius_m(),
+        platform.com_height_m - wheel.outer_radius_m(),
     ];
     p.motor_efficiency = platform.motor_efficiency;
-    p.avionics_power_w = platform.avionics_w;
+    p.avionics_power_w = platform.avionics_power_w;
     p.regenerative_braking = platform.regenerative_braking;
     p.panel = panel;
     Ok(p)
@@ -408,7 +408,7 @@ impl DesignEvaluator {
     }
 
     fn distance(&self, k: usize, pobt: f64, drive_w: f64) -> (f64, f64, &'static str) {
-        let (fraction, limit) = drive_fraction(pobt, self.ctx.platform.avionics_w, drive_w);
+        let (fraction, limit) = drive_fraction(pobt, self.ctx.platform.avionics_power_w, drive_w);
         (
             self.speed_m_s[k] * self.ctx.mission_daylight_s * fraction,
             fraction,
@@ -422,7 +422,7 @@ impl DesignEvaluator {
             self.distance(k, s.power_obtained_w, p.drive_power_w);
         StateMetrics {
             tractive_coefficient: s.tractive_coefficient,
-            power_used_w: p.drive_power_w + self.ctx.platform.avionics_w,
+            power_used_w: p.drive_power_w + self.ctx.platform.avionics_power_w,
             power_obtained_w: s.power_obtained_w,
             power_margin_w: s.power_margin_w,
             max_sinkage_m: s.max_sinkage_m,
@@ -491,9 +491,9 @@ impl DesignEvaluator {
         let slope_share = st.slope_rad.tan() / st.side_slope_rad.cos();
         Ok(StateMetrics {
             tractive_coefficient: hold.tractive_coefficient_mean,
-            power_used_w: drive_w + self.ctx.platform.avionics_w,
+            power_used_w: drive_w + self.ctx.platform.avionics_power_w,
             power_obtained_w: pobt,
-            power_margin_w: pobt - self.ctx.platform.avionics_w - drive_w,
+            power_margin_w: pobt - self.ctx.platform.avionics_power_w - drive_w,
             max_sinkage_m: s.sinkage_max_m,
             mean_torque_nm: s.torque_mean_nm,
             mission_distance_m,
@@ -511,7 +511,7 @@ impl DesignEvaluator {
         let st = &self.ctx.states[k];
         // Net of the slope at the platform's mass: m g sin θ / ΣFz with ΣFz = m g cos θ cos φ.
         let slope_share = st.slope_rad.tan() / st.side_slope_rad.cos();
-        let avionics = self.ctx.platform.avionics_w;
+        let avionics = self.ctx.platform.avionics_power_w;
         match &self.spec_dynamic {
             None => {
                 let e = self.ctx.evaluate_state(design, k)?;

@@ -131,14 +131,7 @@ impl DriveModel {
     pub fn power_w(&self, omega_rad_s: f64, torque_nm: f64, regenerative: bool) -> f64 {
         match *self {
             DriveModel::Fixed { efficiency } => {
-                let mech = omega_rad_s * torque_nm;
-                if mech >= 0.0 {
-                    mech / efficiency
-                } else if regenerative {
-                    mech * efficiency
-                } else {
-                    0.0
-                }
+                rover_physics::rover::drive_power_w(omega_rad_s * torque_nm, efficiency, regenerative)
             }
             DriveModel::Gearmotor(g) => g.power_w(omega_rad_s, torque_nm, regenerative),
         }
@@ -335,5 +328,35 @@ mod tests {
         };
         assert!((p.mass_kg(2.0) - 0.4).abs() < 1e-15);
         assert!(DriveTrain::default().validate().is_ok());
+    }
+
+    /// The study's fixed-efficiency drive and the simulator's rover draw the power of one
+    /// statement of seed eq. 23: ωT/η driving, zero braking, ωT η with regeneration.
+    #[test]
+    fn the_fixed_drive_and_the_simulated_rover_share_eq_23() {
+        let mut rover = rover_physics::rover::RoverParams::reference();
+        let fixed = DriveModel::Fixed {
+            efficiency: rover.motor_efficiency,
+        };
+        for regen in [false, true] {
+            rover.regenerative_braking = regen;
+            for (omega, torque) in [(2.0, 0.5), (2.0, -0.5), (0.0, 1.0), (-3.0, 0.25)] {
+                let p = fixed.power_w(omega, torque, regen);
+                assert_eq!(
+                    p.to_bits(),
+                    rover.drive_power_w(omega * torque).to_bits(),
+                    "{omega} {torque}"
+                );
+                let mech: f64 = omega * torque;
+                let expect = if mech >= 0.0 {
+                    mech / 0.75
+                } else if regen {
+                    mech * 0.75
+                } else {
+                    0.0
+                };
+                assert_eq!(p, expect);
+            }
+        }
     }
 }

@@ -165,20 +165,15 @@ impl EvalContext {
                 drawbar_pull_n: e.forces.fx_n,
                 torque_nm: e.forces.ty_nm,
             };
-            let p = omega * e.forces.ty_nm / self.platform.motor_efficiency;
-            motor_w += if self.platform.regenerative_braking {
-                if p < 0.0 {
-                    p * self.platform.motor_efficiency * self.platform.motor_efficiency
-                } else {
-                    p
-                }
-            } else {
-                p.max(0.0)
-            };
+            motor_w += rover_physics::rover::drive_power_w(
+                omega * e.forces.ty_nm,
+                self.platform.motor_efficiency,
+                self.platform.regenerative_braking,
+            );
         }
         let fx: f64 = wheels.iter().map(|w| w.drawbar_pull_n).sum();
         let fz: f64 = loads.iter().sum();
-        let power_used_w = motor_w + self.platform.avionics_w;
+        let power_used_w = motor_w + self.platform.avionics_power_w;
         let power_obtained_w = self.power_obtained_w[k];
         Ok(StateEval {
             tractive_coefficient: fx / fz,
@@ -242,7 +237,7 @@ impl EvalContext {
             capability: (fx02 - slope_pull) / fz,
             tractive_coefficient: fx02 / fz,
             power_obtained_w,
-            power_margin_w: power_obtained_w - self.platform.avionics_w - point.drive_power_w,
+            power_margin_w: power_obtained_w - self.platform.avionics_power_w - point.drive_power_w,
             max_sinkage_m: point.wheels.iter().map(|w| w.forces.sinkage_m).fold(0.0, f64::max),
             point,
         })
@@ -721,7 +716,7 @@ pub(crate) mod tests {
         assert!(climb.wheels[2].torque_nm > flat.wheels[2].torque_nm);
         assert!(descend.wheels[2].torque_nm < flat.wheels[2].torque_nm);
         assert!(steep.max_sinkage_m > flat.max_sinkage_m);
-        assert!(flat.power_used_w > c.platform.avionics_w);
+        assert!(flat.power_used_w > c.platform.avionics_power_w);
     }
 
     #[test]

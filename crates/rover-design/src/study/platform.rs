@@ -1,6 +1,6 @@
 //! The rover platform and its driving states for the design study (docs/model.md §5).
 
-use rover_physics::error::{Range, Result, check, positive};
+use rover_physics::error::{Range, Result, check};
 use rover_physics::wheel::{Grousers, WheelGeometry};
 
 /// The rover platform: everything but the wheel design.
@@ -22,13 +22,13 @@ pub struct Platform {
     /// Distance between left and right wheel centres \[m\].
     pub track_m: f64,
     /// Height of the centre of mass above the ground \[m\].
-    pub cg_height_m: f64,
+    pub com_height_m: f64,
     /// Forward offset of the centre of mass from mid-wheelbase \[m\].
-    pub cg_forward_m: f64,
+    pub com_forward_m: f64,
     /// Motor and drive-train efficiency η \[-\] of the `seed` formulation.
     pub motor_efficiency: f64,
     /// Avionics power, always on \[W\].
-    pub avionics_w: f64,
+    pub avionics_power_w: f64,
     /// Whether braking wheels return power (false: braking counts as zero, docs/model.md §4).
     pub regenerative_braking: bool,
 }
@@ -50,18 +50,18 @@ impl Platform {
             wheel_count: 4,
             wheelbase_m: 0.40,
             track_m: 0.36,
-            cg_height_m: 0.20,
-            cg_forward_m: 0.0,
+            com_height_m: 0.20,
+            com_forward_m: 0.0,
             motor_efficiency: 0.75,
-            avionics_w: 14.0,
+            avionics_power_w: 14.0,
             regenerative_braking: false,
         }
     }
 
     /// Check the ranges.
     pub fn validate(&self) -> Result<()> {
-        positive("mass_kg", self.mass_kg)?;
-        positive("gravity_m_s2", self.gravity_m_s2)?;
+        check("mass_kg", self.mass_kg, Range::Open(0.0, 1e5))?;
+        check("gravity_m_s2", self.gravity_m_s2, Range::Open(0.0, 100.0))?;
         if self.wheel_count != 4 {
             return Err(rover_physics::PhysicsError::OutOfRange {
                 field: "wheel_count".into(),
@@ -69,16 +69,16 @@ impl Platform {
                 range: Range::Closed(4.0, 4.0),
             });
         }
-        positive("wheelbase_m", self.wheelbase_m)?;
-        positive("track_m", self.track_m)?;
-        non_negative_height(self.cg_height_m)?;
+        check("wheelbase_m", self.wheelbase_m, Range::Open(0.0, 20.0))?;
+        check("track_m", self.track_m, Range::Open(0.0, 20.0))?;
+        check("com_height_m", self.com_height_m, Range::Open(0.0, 20.0))?;
         check(
-            "cg_forward_m",
-            self.cg_forward_m,
+            "com_forward_m",
+            self.com_forward_m,
             Range::Open(-0.5 * self.wheelbase_m, 0.5 * self.wheelbase_m),
         )?;
         check("motor_efficiency", self.motor_efficiency, Range::OpenClosed(0.0, 1.0))?;
-        check("avionics_w", self.avionics_w, Range::ClosedOpen(0.0, f64::INFINITY))?;
+        check("avionics_power_w", self.avionics_power_w, Range::ClosedOpen(0.0, 1e6))?;
         Ok(())
     }
 
@@ -110,9 +110,9 @@ impl Platform {
         let normal = w * slope_rad.cos() * side_slope_rad.cos();
         let l = self.wheelbase_m;
         // Front share from the CoM position, minus the uphill transfer when climbing.
-        let front = normal * (0.5 + self.cg_forward_m / l) - w * slope_rad.sin() * self.cg_height_m / l;
+        let front = normal * (0.5 + self.com_forward_m / l) - w * slope_rad.sin() * self.com_height_m / l;
         let rear = normal - front;
-        let right_share = 0.5 + w * side_slope_rad.sin() * self.cg_height_m / (self.track_m * normal);
+        let right_share = 0.5 + w * side_slope_rad.sin() * self.com_height_m / (self.track_m * normal);
         let loads = [
             front * (1.0 - right_share),
             front * right_share,
@@ -131,10 +131,6 @@ impl Platform {
         }
         Ok(loads)
     }
-}
-
-fn non_negative_height(h: f64) -> Result<f64> {
-    check("cg_height_m", h, Range::ClosedOpen(0.0, f64::INFINITY))
 }
 
 /// A steady driving state: the terrain the rover is on and how it drives.
@@ -194,25 +190,38 @@ impl DrivingState {
             .collect()
     }
 
-    /// Check the ranges: slopes within ±45°, speed > 0, slip in [−1, 1].
+    /// Check the ranges, named by the study file's keys (in degrees where the file is):
+    /// slopes within ±45°, heading within ±360°, speed in (0, 2] m/s, slip in [0, 0.9], towed
+    /// load in [0, 1e6) N, and a name.
     pub fn validate(&self) -> Result<()> {
-        let lim = Range::Open(-std::f64::consts::FRAC_PI_4, std::f64::consts::FRAC_PI_4);
-        check(&format!("{}.slope_rad", self.name), self.slope_rad, lim)?;
-        check(&format!("{}.side_slope_rad", self.name), self.side_slope_rad, lim)?;
-        check(
-            &format!("{}.heading_rad", self.name),
-            self.heading_rad,
-            Range::Closed(-7.0, 7.0),
-        )?;
-        positive(&format!("{}.speed_m_s", self.name), self.speed_m_s)?;
-        check(&format!("{}.slip", self.name), self.slip, Range::Closed(-1.0, 1.0))?;
-        check(
-            &format!("{}.towed_load_n", self.name),
-            self.towed_load_n,
-            Range::ClosedOpen(0.0, 1e6),
-        )?;
+        if self.name.trim().is_empty() {
+            return Err(rover_physics::PhysicsError::Inconsistent {
+                field: "name".into(),
+                reason: "every state needs a name".into(),
+            });
+        }
+        let slope = Range::Open(-45.0, 45.0);
+        check_deg("slope_deg", self.slope_rad, slope)?;
+        check_deg("side_slope_deg", self.side_slope_rad, slope)?;
+        check_deg("heading_deg", self.heading_rad, Range::Closed(-360.0, 360.0))?;
+        check("speed_m_s", self.speed_m_s, Range::OpenClosed(0.0, 2.0))?;
+        check("slip", self.slip, Range::Closed(0.0, 0.9))?;
+        check("towed_load_n", self.towed_load_n, Range::ClosedOpen(0.0, 1e6))?;
         Ok(())
     }
+}
+
+/// Check an angle held in radians against a range in degrees, the value reported in degrees:
+/// the degrees the file wrote, to 1e-9° (the round trip through radians may move the last
+/// bits, and so a bound such as 360° written in the file).
+fn check_deg(field: &str, rad: f64, range_deg: Range) -> Result<f64> {
+    check(field, rounded_degrees(rad), range_deg).map(|_| rad)
+}
+
+/// An angle in radians in degrees, rounded to 1e-9° (a huge or non-finite one as it is).
+pub(crate) fn rounded_degrees(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    if d.abs() < 1e6 { (d * 1e9).round() / 1e9 } else { d }
 }
 
 /// A wheel design: the variables of the study.
@@ -281,7 +290,7 @@ mod tests {
             "right side down loads the right wheels"
         );
         let tall = Platform {
-            cg_height_m: 0.5,
+            com_height_m: 0.5,
             ..Platform::reference()
         };
         // Tips when tan θ > (L/2)/h = 0.4, at 21.8°.

@@ -121,9 +121,19 @@ impl SensRange {
 
     fn validate(&self) -> Result<()> {
         if !(self.lo > 0.0 && self.hi > self.lo && self.hi.is_finite()) {
+            // The spacing is held in radians and written in degrees.
+            let unit = if self.param == SensParam::LugSpacing {
+                super::platform::rounded_degrees
+            } else {
+                std::convert::identity
+            };
             return Err(DesignError::Inconsistent {
-                field: format!("sensitivity range of {}", self.param.name()),
-                reason: format!("needs 0 < lo < hi, got [{}, {}]", self.lo, self.hi),
+                field: self.param.name().into(),
+                reason: format!(
+                    "[{}, {}] must be [min, max] with 0 < min < max",
+                    unit(self.lo),
+                    unit(self.hi)
+                ),
             });
         }
         Ok(())
@@ -245,45 +255,44 @@ impl SensitivitySettings {
         }
     }
 
+    /// Check the ranges, named by the keys of the study file's `[sensitivity]` table.
     pub(crate) fn validate(&self) -> Result<()> {
+        use crate::error::check;
+        use rover_physics::error::Range;
+        use rover_physics::limits::{MAX_MORRIS_LEVELS, MAX_SWEEP_POINTS};
+        let g = self.baseline.grousers;
+        check("baseline_grouser_height_m", g.height_m, Range::Closed(0.0, 1.0))?;
+        check("baseline_grouser_thickness_m", g.thickness_m, Range::Closed(0.0, 1.0))?;
         for r in &self.ranges {
             r.validate()?;
         }
-        let bad = |field: &str, value: f64, range| DesignError::OutOfRange {
+        let bad = |field: &str, value: usize, range| DesignError::OutOfRange {
             field: field.into(),
-            value,
+            value: value as f64,
             range,
         };
-        use rover_physics::error::Range;
-        use rover_physics::limits::{MAX_MORRIS_LEVELS, MAX_SWEEP_POINTS};
-        if self.morris_trajectories > MAX_SWEEP_POINTS {
-            return Err(bad(
-                "morris_trajectories",
-                self.morris_trajectories as f64,
-                Range::Closed(0.0, MAX_SWEEP_POINTS as f64),
-            ));
-        }
-        if self.morris_levels > MAX_MORRIS_LEVELS {
-            return Err(bad(
-                "morris_levels",
-                self.morris_levels as f64,
-                Range::Closed(2.0, MAX_MORRIS_LEVELS as f64),
-            ));
-        }
         if self.sweep_points < 2 || self.sweep_points > MAX_SWEEP_POINTS {
             return Err(bad(
                 "sweep_points",
-                self.sweep_points as f64,
-                Range::Closed(2.0, 10000.0),
+                self.sweep_points,
+                Range::Closed(2.0, MAX_SWEEP_POINTS as f64),
             ));
         }
-        if !(self.relative_step > 0.0 && self.relative_step < 0.5) {
-            return Err(bad("relative_step", self.relative_step, Range::Open(0.0, 0.5)));
+        check("relative_step", self.relative_step, Range::Open(0.0, 0.5))?;
+        if self.morris_trajectories > MAX_SWEEP_POINTS {
+            return Err(bad(
+                "morris_trajectories",
+                self.morris_trajectories,
+                Range::Closed(0.0, MAX_SWEEP_POINTS as f64),
+            ));
         }
-        if self.morris_levels < 2 || self.morris_levels % 2 != 0 {
+        if self.morris_levels < 2 || self.morris_levels % 2 != 0 || self.morris_levels > MAX_MORRIS_LEVELS {
             return Err(DesignError::Inconsistent {
                 field: "morris_levels".into(),
-                reason: format!("must be even and at least 2, got {}", self.morris_levels),
+                reason: format!(
+                    "{} is out of range: valid is an even number in [2, {MAX_MORRIS_LEVELS}]",
+                    self.morris_levels
+                ),
             });
         }
         Ok(())

@@ -460,38 +460,21 @@ pub struct StudySpec {
 }
 
 impl StudySpec {
-    /// Check the consistency of the whole: bounds, objectives, states.
+    /// Check every range and rule of the study, each stated once, here: the errors name the
+    /// study file's key path (`platform.mass_kg`, `states[2].slope_deg`,
+    /// `scenarios.rovers[1].mass_kg`), so that a reader of the file can find the key
+    /// (`rover_io` adds its line). One function per table of the file.
     pub fn validate(&self) -> Result<()> {
-        self.platform.validate()?;
-        for s in &self.states {
-            s.validate()?;
-        }
-        if self.states.is_empty() {
-            return Err(DesignError::Inconsistent {
-                field: "states".into(),
-                reason: "give at least one driving state".into(),
-            });
-        }
-        let (r0, r1) = self.radius_bounds_m;
-        let (b0, b1) = self.width_bounds_m;
-        check("design.radius_m.min", r0, Range::Open(0.0, 5.0))?;
-        check("design.radius_m.max", r1, Range::OpenClosed(r0, 5.0))?;
-        check("design.width_m.min", b0, Range::Open(0.0, 5.0))?;
-        check("design.width_m.max", b1, Range::OpenClosed(b0, 5.0))?;
-        if self.objectives.is_empty() {
-            return Err(DesignError::Inconsistent {
-                field: "objectives".into(),
-                reason: "give at least one objective".into(),
-            });
-        }
-        for (i, o) in self.objectives.iter().enumerate() {
-            if self.objectives[..i].contains(o) {
-                return Err(DesignError::Inconsistent {
-                    field: "objectives".into(),
-                    reason: format!("{} is listed twice", o.name()),
-                });
-            }
-        }
+        self.platform
+            .validate()
+            .map_err(|e| DesignError::from(e).within("platform"))?;
+        self.contact
+            .validate(self.soil.pressure_sinkage().exponent())
+            .map_err(|e| DesignError::from(e).within("contact"))?;
+        self.validate_solar()?;
+        self.validate_states()?;
+        self.validate_design()?;
+        self.validate_objectives()?;
         for c in &self.constraints {
             c.validate()?;
         }
@@ -506,60 +489,183 @@ impl StudySpec {
             self.wheel_mass.thickness_m,
             Range::Open(0.0, 0.1),
         )?;
+        self.validate_choice()?;
+        self.validate_optimization()?;
+        if let Some(s) = &self.sensitivity {
+            s.validate().map_err(|e| e.within("sensitivity"))?;
+        }
+        self.validate_scenarios()?;
+        self.validate_testbed()
+    }
+
+    /// `[solar]`: the sampling step and the mission's daylight (the site and the panel are
+    /// checked where they are built).
+    fn validate_solar(&self) -> Result<()> {
         check(
             "solar.mission_daylight_days",
             self.solar.mission_daylight_s / 86_400.0,
             Range::OpenClosed(0.0, 366.0),
         )?;
         check("solar.step_h", self.solar.step_s / 3600.0, Range::OpenClosed(0.0, 24.0))?;
+        Ok(())
+    }
+
+    /// `[[states]]`: at least one, each in range.
+    fn validate_states(&self) -> Result<()> {
+        if self.states.is_empty() {
+            return Err(DesignError::Inconsistent {
+                field: "states".into(),
+                reason: "give at least one [[states]] entry".into(),
+            });
+        }
+        for (i, s) in self.states.iter().enumerate() {
+            s.validate()
+                .map_err(|e| DesignError::from(e).within(&format!("states[{i}]")))?;
+        }
+        Ok(())
+    }
+
+    /// `[design]`: the bounds, the initial wheel and its lugs.
+    fn validate_design(&self) -> Result<()> {
+        let (r0, r1) = self.radius_bounds_m;
+        let (b0, b1) = self.width_bounds_m;
+        check("design.radius_m.min", r0, Range::Open(0.0, 5.0))?;
+        check("design.radius_m.max", r1, Range::OpenClosed(r0, 5.0))?;
+        check("design.width_m.min", b0, Range::Open(0.0, 5.0))?;
+        check("design.width_m.max", b1, Range::OpenClosed(b0, 5.0))?;
+        let g = self.initial.grousers;
+        check("design.grouser_height_m", g.height_m, Range::Closed(0.0, 1.0))?;
+        check("design.grouser_thickness_m", g.thickness_m, Range::Closed(0.0, 1.0))?;
         check(
-            "dynamic.duration_s",
+            "design.initial_radius_m",
+            self.initial.radius_m,
+            Range::Open(0.0, f64::INFINITY),
+        )?;
+        check(
+            "design.initial_width_m",
+            self.initial.width_m,
+            Range::Open(0.0, f64::INFINITY),
+        )?;
+        self.initial
+            .geometry()
+            .map_err(|e| DesignError::from(e).within("design"))?;
+        Ok(())
+    }
+
+    /// `[objectives]`: one to three, none twice.
+    fn validate_objectives(&self) -> Result<()> {
+        if !(1..=3).contains(&self.objectives.len()) {
+            return Err(DesignError::Inconsistent {
+                field: "objectives.list".into(),
+                reason: format!(
+                    "{} objectives: give one to three of {}",
+                    self.objectives.len(),
+                    Objective::ALL.map(|o| o.name()).join(", ")
+                ),
+            });
+        }
+        for (i, o) in self.objectives.iter().enumerate() {
+            if self.objectives[..i].contains(o) {
+                return Err(DesignError::Inconsistent {
+                    field: "objectives.list".into(),
+                    reason: format!("{} is listed twice", o.name()),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// `[choice]`: the threshold, and an objective the rule can read.
+    fn validate_choice(&self) -> Result<()> {
+        if let ChoiceRule::MaxTraction { min_power_margin_w, .. } = self.choice {
+            if let Some(t) = min_power_margin_w {
+                check("choice.min_power_margin_w", t, Range::Open(-1e6, 1e6))?;
+            }
+            if !self.objectives.contains(&Objective::TractiveCoefficient)
+                && !self.objectives.contains(&Objective::Capability)
+            {
+                return Err(DesignError::Inconsistent {
+                    field: "choice.rule".into(),
+                    reason: "max-traction needs the tractive_coefficient or the capability objective".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// `[optimization]`: NSGA-II's settings, the dynamic evaluations, the budgets.
+    fn validate_optimization(&self) -> Result<()> {
+        self.nsga2.validate().map_err(|e| e.within("optimization"))?;
+        check(
+            "optimization.dynamic_duration_s",
             self.dynamic_duration_s,
             Range::OpenClosed(1.0, 3600.0),
         )?;
-        check("dynamic.dt_s", self.dynamic_dt_s, Range::OpenClosed(0.0, 0.2))?;
-        self.nsga2.validate()?;
-        if let ChoiceRule::MaxTraction { .. } = self.choice
-            && !self.objectives.contains(&Objective::TractiveCoefficient)
-            && !self.objectives.contains(&Objective::Capability)
-        {
-            return Err(DesignError::Inconsistent {
-                field: "choice.rule".into(),
-                reason: "max-traction needs the tractive_coefficient or the capability objective".into(),
-            });
+        check(
+            "optimization.dynamic_dt_s",
+            self.dynamic_dt_s,
+            Range::OpenClosed(0.0, 0.2),
+        )?;
+        self.check_budgets()
+    }
+
+    /// `[scenarios]`: known presets, the rovers, the timing.
+    fn validate_scenarios(&self) -> Result<()> {
+        let sc = &self.scenarios;
+        for name in &sc.scenarios {
+            if !rover_physics::sim::SCENARIO_PRESETS.contains(&name.as_str()) {
+                return Err(DesignError::Inconsistent {
+                    field: "scenarios.list".into(),
+                    reason: format!(
+                        "unknown scenario {name:?}; valid: {}",
+                        rover_physics::sim::SCENARIO_PRESETS.join(", ")
+                    ),
+                });
+            }
         }
-        if self.scenarios.enabled {
-            check(
-                "scenarios.duration_s",
-                self.scenarios.duration_s,
-                Range::OpenClosed(1.0, 1e5),
-            )?;
-            check("scenarios.dt_s", self.scenarios.dt_s, Range::OpenClosed(0.0, 0.2))?;
-            rover_physics::limits::check_sim_timing(
-                "scenarios.",
-                self.scenarios.duration_s,
-                self.scenarios.dt_s,
-                1.0f64.max(self.scenarios.dt_s),
-            )?;
+        for (i, r) in sc.rovers.iter().enumerate() {
+            let key = |k: &str| format!("scenarios.rovers[{i}].{k}");
+            if let Some(w) = &r.wheel {
+                check(&key("radius_m"), w.radius_m, Range::Open(0.0, 5.0))?;
+                check(&key("width_m"), w.width_m, Range::Open(0.0, 5.0))?;
+            }
+            check(&key("mass_kg"), r.mass_kg, Range::Open(0.0, 1e5))?;
         }
-        self.check_budgets()?;
-        if let Some(s) = &self.sensitivity {
-            s.validate()?;
+        check("scenarios.duration_s", sc.duration_s, Range::OpenClosed(1.0, 1e5))?;
+        check("scenarios.dt_s", sc.dt_s, Range::OpenClosed(0.0, 0.2))?;
+        if sc.enabled {
+            rover_physics::limits::check_sim_timing("scenarios.", sc.duration_s, sc.dt_s, 1.0f64.max(sc.dt_s))?;
         }
-        if self.testbed.enabled {
+        Ok(())
+    }
+
+    /// `[testbed]`: the slips and the calibrated parameters.
+    fn validate_testbed(&self) -> Result<()> {
+        let tb = &self.testbed;
+        for &s in &tb.slips {
+            check("testbed.slips", s, Range::Closed(-0.9, 0.95))?;
+        }
+        if tb.enabled {
             // The testbed sweeps and their plot need a curve: two slips at least.
-            let mut distinct = self.testbed.slips.clone();
+            let mut distinct = tb.slips.clone();
             distinct.sort_by(f64::total_cmp);
             distinct.dedup();
             if distinct.len() < 2 {
                 return Err(DesignError::Inconsistent {
                     field: "testbed.slips".into(),
                     reason: format!(
-                        "{} distinct slips given; the testbed sweep needs at least 2 (or set testbed.enabled = false)",
+                        "{} distinct slips given; the testbed sweep and its plot need at least 2 \
+                         (or set enabled = false)",
                         distinct.len()
                     ),
                 });
             }
+        }
+        for p in &tb.calibrate {
+            crate::calibrate::CalibParam::parse(p).map_err(|e| DesignError::Inconsistent {
+                field: "testbed.calibrate".into(),
+                reason: e.to_string(),
+            })?;
         }
         Ok(())
     }

@@ -2,17 +2,21 @@
 //! default of every key ([`DEFAULT_STUDY`], printed by `rover-mdo study --print-default`).
 //!
 //! Errors name the key and its line: the parser's own for unknown keys and wrong types,
-//! [`IoError::Value`] for a value out of range.
+//! [`IoError::Value`] for a value out of range. Each table is read by its own function (names
+//! to types, degrees to radians); every range and rule is stated once, in
+//! [`StudySpec::validate`], whose errors name the key path (`states[2].slope_deg`) that
+//! [`key_path_line`] finds through the TOML parser's spans.
 
 use crate::error::{IoError, Result, read_text};
 use rover_design::calibrate::TestPoint;
+use rover_design::error::DesignError;
 use rover_design::moo::Nsga2Params;
 use rover_design::study::{
     ChoiceRule, ComparedRover, Constraint, DriveMassLaw, DriveModel, DriveTrain, DrivingState, Fidelity, Formulation,
     Gearmotor, Objective, Platform, SEED_HEADING_DEG, SEED_SLIP, SEED_SPEED_M_S, SEED_STATES_DEG, ScenarioSpec,
     SensParam, SensRange, SensitivitySettings, SolarSpec, StudySpec, SunModel, TestbedSpec, WheelDesign, WheelMass,
 };
-use rover_physics::error::Range;
+use rover_physics::soil::Soil;
 use rover_physics::solar::{MeanMotion, Moon, Mount, Panel, Site, parse_utc};
 use rover_physics::wheel::Grousers;
 use serde::Deserialize;
@@ -47,14 +51,17 @@ file_struct!(
         wheelbase_m: f64 = 0.40,
         /// Track \[m\].
         track_m: f64 = 0.36,
-        /// Centre-of-mass height above the ground \[m\].
-        cg_height_m: f64 = 0.20,
-        /// Centre of mass ahead of mid-wheelbase \[m\].
-        cg_forward_m: f64 = 0.0,
+        /// Centre-of-mass height above the ground \[m\]. Old name `cg_height_m`, deprecated.
+        #[serde(alias = "cg_height_m")]
+        com_height_m: f64 = 0.20,
+        /// Centre of mass ahead of mid-wheelbase \[m\]. Old name `cg_forward_m`, deprecated.
+        #[serde(alias = "cg_forward_m")]
+        com_forward_m: f64 = 0.0,
         /// Motor efficiency \[-\].
         motor_efficiency: f64 = 0.75,
-        /// Avionics power \[W\].
-        avionics_w: f64 = 14.0,
+        /// Avionics power \[W\]. Old name `avionics_w`, deprecated.
+        #[serde(alias = "avionics_w")]
+        avionics_power_w: f64 = 14.0,
         /// Whether braking returns power.
         regenerative_braking: bool = false,
     }
@@ -424,199 +431,182 @@ pub struct LoadedStudy {
     pub source: PathBuf,
 }
 
-/// The 1-based line of `key` in `text`, within the table `table` (`""` for the top level,
-/// `states` with `index` for the index-th `[[states]]`). `None` when the key is not written
-/// (its default was used).
-pub fn key_line(text: &str, table: &str, index: Option<usize>, key: &str) -> Option<usize> {
-    let mut current = String::new();
-    let mut counts: std::collections::HashMap<String, usize> = Default::default();
-    let mut current_index = None;
-    for (i, raw) in text.lines().enumerate() {
-        let line = raw.split('#').next().unwrap_or("").trim();
-        if let Some(h) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
-            let h = h.trim().to_string();
-            let c = counts.entry(h.clone()).or_insert(0);
-            current_index = Some(*c);
-            *c += 1;
-            current = h;
-            continue;
-        }
-        if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-            current = h.trim().to_string();
-            current_index = None;
-            continue;
-        }
-        if current == table
-            && (index.is_none() || index == current_index)
-            && let Some((k, _)) = line.split_once('=')
-            && k.trim() == key
-        {
-            return Some(i + 1);
+/// The 1-based line where the study file writes the key at `key_path` (`platform.mass_kg`,
+/// `states[1].slope_deg`, `scenarios.rovers[0].mass_kg`; for a group of keys
+/// `optimization.pop_size, optimization.n_gen`, the first), through the TOML parser's spans
+/// ([`crate::rover_file::key_line`]). `None` when the key is not written (its default was
+/// used).
+pub fn key_path_line(text: &str, key_path: &str) -> Option<usize> {
+    let first = key_path.split(',').next().unwrap_or("").trim();
+    let mut segments = Vec::new();
+    for part in first.split('.') {
+        match part.split_once('[') {
+            Some((name, rest)) => {
+                segments.push(name);
+                segments.push(rest.trim_end_matches(']'));
+            }
+            None => segments.push(part),
         }
     }
-    None
+    crate::rover_file::key_line(text, &segments)
 }
 
+/// Old key names of the study file, read as the new ones for one more release (the
+/// glossary's names, docs/nomenclature.md): (table, old, new).
+pub const DEPRECATED_KEYS: &[(&str, &str, &str)] = &[
+    ("platform", "avionics_w", "avionics_power_w"),
+    ("platform", "cg_height_m", "com_height_m"),
+    ("platform", "cg_forward_m", "com_forward_m"),
+];
+
+/// The old key names `text` uses, each with its note (the file, the line, the new name).
+pub fn deprecated_keys(text: &str, path: &Path) -> Vec<(&'static str, String)> {
+    DEPRECATED_KEYS
+        .iter()
+        .filter_map(|&(table, old, new)| {
+            crate::rover_file::key_line(text, &[table, old]).map(|line| {
+                (
+                    old,
+                    format!(
+                        "{}: line {line}: {table}.{old} is deprecated; write {table}.{new}",
+                        path.display()
+                    ),
+                )
+            })
+        })
+        .collect()
+}
+
+/// Log the note on the old key `old` the first time this process meets that key.
+fn warn_once(old: &'static str, note: &str) {
+    static SEEN: std::sync::Mutex<Vec<&'static str>> = std::sync::Mutex::new(Vec::new());
+    let mut seen = SEEN.lock().unwrap_or_else(std::sync::PoisonError::into_inner);
+    if !seen.contains(&old) {
+        tracing::warn!("{note}");
+        seen.push(old);
+    }
+}
+
+/// Where errors point: the file's text (for the lines) and its path.
 struct Ctx<'a> {
     text: &'a str,
     path: &'a Path,
 }
 
 impl Ctx<'_> {
-    fn err(&self, table: &str, index: Option<usize>, key: &str, message: String) -> IoError {
-        let full = match (table, index) {
-            ("", _) => key.to_string(),
-            (t, Some(i)) => format!("{t}[{i}].{key}"),
-            (t, None) => format!("{t}.{key}"),
-        };
+    /// An error at the key `key_path` (`platform.mass_kg`, `states[1].name`).
+    fn err(&self, key_path: &str, message: String) -> IoError {
         IoError::Value {
             path: self.path.to_path_buf(),
-            line: key_line(self.text, table, index, key),
-            key: full,
+            line: key_path_line(self.text, key_path),
+            key: key_path.to_string(),
             message,
         }
     }
 
-    fn num(&self, table: &str, index: Option<usize>, key: &str, v: f64, range: Range) -> Result<f64> {
-        if range.contains(v) {
-            Ok(v)
-        } else {
-            Err(self.err(
-                table,
-                index,
-                key,
-                format!(
-                    "{} is out of range: valid range is {range}",
-                    rover_physics::error::short_num(v)
-                ),
-            ))
+    /// A rule of the spec broken: the key it names, and its line.
+    fn design(&self, e: DesignError) -> IoError {
+        match e.field() {
+            Some(key) => self.err(key, e.detail()),
+            None => IoError::Value {
+                path: self.path.to_path_buf(),
+                line: None,
+                key: "study".into(),
+                message: e.to_string(),
+            },
         }
     }
 
-    fn bounds(&self, table: &str, key: &str, b: [f64; 2], range: Range) -> Result<(f64, f64)> {
-        self.num(table, None, key, b[0], range)?;
-        self.num(table, None, key, b[1], range)?;
-        if b[0] >= b[1] {
-            return Err(self.err(
-                table,
-                None,
-                key,
-                format!("[{}, {}] must be [min, max] with min < max", b[0], b[1]),
-            ));
-        }
-        Ok((b[0], b[1]))
+    /// A model's constructor rejected the value at `key_path`.
+    fn physics_at<T>(&self, key_path: &str, r: rover_physics::Result<T>) -> Result<T> {
+        r.map_err(|e| self.err(key_path, DesignError::from(e).detail()))
     }
 
-    fn physics<T>(&self, table: &str, key: &str, r: rover_physics::Result<T>) -> Result<T> {
-        r.map_err(|e| self.err(table, None, key, e.to_string()))
+    /// A model's constructor rejected a value of `table`: its field is the file's key, or is
+    /// renamed by `keys` (model field, file key).
+    fn physics<T>(&self, table: &str, keys: &[(&str, &str)], r: rover_physics::Result<T>) -> Result<T> {
+        r.map_err(|e| {
+            let e = DesignError::from(e);
+            let field = e.field().unwrap_or("").to_string();
+            let key = keys
+                .iter()
+                .find(|(f, _)| *f == field)
+                .map_or(field.as_str(), |(_, k)| *k);
+            self.err(&format!("{table}.{key}"), e.detail())
+        })
     }
 }
 
-const POS: Range = Range::Open(0.0, f64::INFINITY);
-
-impl StudyFile {
-    /// Parse study TOML; `path` names the file in errors and resolves relative paths.
-    pub fn parse(text: &str, path: &Path) -> Result<StudyFile> {
-        crate::error::parse_toml(text, path)
+impl StudyTable {
+    fn resolve(&self, c: &Ctx) -> Result<Formulation> {
+        Formulation::parse("study.formulation", &self.formulation).map_err(|e| c.design(e))
     }
+}
 
-    /// Validate into a spec. `text` is the file's text, for the line numbers of errors.
-    pub fn resolve(&self, text: &str, path: &Path) -> Result<StudySpec> {
-        let c = Ctx { text, path };
-        let base = path.parent().unwrap_or(Path::new("."));
-        let formulation = Formulation::parse("study.formulation", &self.study.formulation)
-            .map_err(|e| c.err("study", None, "formulation", e.to_string()))?;
-        let p = &self.platform;
-        let t = "platform";
-        let platform = Platform {
-            mass_kg: c.num(t, None, "mass_kg", p.mass_kg, Range::Open(0.0, 1e5))?,
-            gravity_m_s2: c.num(t, None, "gravity_m_s2", p.gravity_m_s2, Range::Open(0.0, 100.0))?,
+impl PlatformFile {
+    fn resolve(&self) -> Platform {
+        Platform {
+            mass_kg: self.mass_kg,
+            gravity_m_s2: self.gravity_m_s2,
             wheel_count: 4,
-            wheelbase_m: c.num(t, None, "wheelbase_m", p.wheelbase_m, Range::Open(0.0, 20.0))?,
-            track_m: c.num(t, None, "track_m", p.track_m, Range::Open(0.0, 20.0))?,
-            cg_height_m: c.num(t, None, "cg_height_m", p.cg_height_m, Range::Open(0.0, 20.0))?,
-            cg_forward_m: c.num(
-                t,
-                None,
-                "cg_forward_m",
-                p.cg_forward_m,
-                Range::Open(-0.5 * p.wheelbase_m, 0.5 * p.wheelbase_m),
-            )?,
-            motor_efficiency: c.num(
-                t,
-                None,
-                "motor_efficiency",
-                p.motor_efficiency,
-                Range::OpenClosed(0.0, 1.0),
-            )?,
-            avionics_w: c.num(t, None, "avionics_w", p.avionics_w, Range::ClosedOpen(0.0, 1e6))?,
-            regenerative_braking: p.regenerative_braking,
-        };
-        // A calibrated model (a wheel file with [soil]) brings its fitted [contact] too;
-        // the study's own [contact] keys win.
-        let mut file_contact = None;
-        let (soil_name, soil) = match (&self.soil.file, &self.soil.preset) {
-            (Some(f), _) => {
-                let full = base.join(f);
-                let (soil, contact) = crate::soil_file::load_soil_with_contact(&full)?;
-                file_contact = contact;
-                (f.display().to_string(), soil)
-            }
-            (None, Some(name)) => {
-                let soil = rover_physics::soil::preset(name).ok_or_else(|| {
-                    c.err(
-                        "soil",
-                        None,
-                        "preset",
-                        format!(
-                            "unknown preset {name:?}; valid: {}",
-                            rover_physics::soil::PRESET_NAMES.join(", ")
-                        ),
-                    )
-                })?;
-                (name.clone(), soil)
-            }
-            (None, None) => return Err(c.err("soil", None, "preset", "give a preset or a file".into())),
-        };
-        let contact = match &file_contact {
-            Some(fc) => self.contact.or(fc).resolve(),
-            None => self.contact.resolve(),
-        };
+            wheelbase_m: self.wheelbase_m,
+            track_m: self.track_m,
+            com_height_m: self.com_height_m,
+            com_forward_m: self.com_forward_m,
+            motor_efficiency: self.motor_efficiency,
+            avionics_power_w: self.avionics_power_w,
+            regenerative_braking: self.regenerative_braking,
+        }
+    }
+}
 
-        let s = &self.solar;
+impl SoilRef {
+    /// The soil, its name, and the `[contact]` a calibrated wheel file brings with it.
+    fn resolve(&self, c: &Ctx, base: &Path) -> Result<(String, Soil, Option<crate::ContactFile>)> {
+        match (&self.file, &self.preset) {
+            (Some(f), _) => {
+                let (_, soil, contact) = crate::soil_file::soil_by_name(&f.to_string_lossy(), base)?;
+                Ok((f.display().to_string(), soil, contact))
+            }
+            (None, Some(name)) => match rover_physics::soil::preset(name) {
+                Some(soil) => Ok((soil.name().to_string(), soil, None)),
+                None => Err(c.err(
+                    "soil.preset",
+                    format!(
+                        "unknown preset {name:?}; valid: {} (or give a file)",
+                        rover_physics::soil::PRESET_NAMES.join(", ")
+                    ),
+                )),
+            },
+            (None, None) => Err(c.err("soil.preset", "give a preset or a file".into())),
+        }
+    }
+}
+
+impl SolarFile {
+    fn resolve(&self, c: &Ctx) -> Result<SolarSpec> {
         let t = "solar";
-        let lat = c.num(t, None, "latitude_deg", s.latitude_deg, Range::Closed(-90.0, 90.0))?;
-        let lon = c.num(t, None, "longitude_deg", s.longitude_deg, Range::Closed(-360.0, 360.0))?;
-        let site = c.physics(t, "latitude_deg", Site::from_degrees(lat, lon))?;
+        let site = c.physics(t, &[], Site::from_degrees(self.latitude_deg, self.longitude_deg))?;
         let start_tt_s = c
-            .physics(t, "start_utc", parse_utc("solar.start_utc", &s.start_utc))?
+            .physics_at("solar.start_utc", parse_utc("solar.start_utc", &self.start_utc))?
             .to_tt_seconds();
-        let sun = match s.model.as_str() {
-            "seed" => SunModel::Seed(c.physics(t, "model", MeanMotion::seed_moon(0.0))?),
+        let sun = match self.model.as_str() {
+            "seed" => SunModel::Seed(c.physics_at("solar.model", MeanMotion::seed_moon(0.0))?),
             "ephemeris" => SunModel::Ephemeris(Moon::default()),
             other => {
                 return Err(c.err(
-                    t,
-                    None,
-                    "model",
+                    "solar.model",
                     format!("unknown model {other:?}; valid: seed, ephemeris"),
                 ));
             }
         };
-        let mount = c.physics(t, "mount", Mount::parse(&s.mount))?;
-        let panel = Panel::new(
-            c.num(t, None, "panel_area_m2", s.panel_area_m2, Range::Open(0.0, 1e3))?,
-            c.num(
-                t,
-                None,
-                "panel_efficiency",
-                s.panel_efficiency,
-                Range::OpenClosed(0.0, 1.0),
-            )?,
-            mount,
-        )
-        .map_err(|e| c.err(t, None, "panel_area_m2", e.to_string()))?;
-        let solar = SolarSpec {
+        let mount = c.physics_at("solar.mount", Mount::parse(&self.mount))?;
+        let panel = c.physics(
+            t,
+            &[("efficiency", "panel_efficiency")],
+            Panel::new(self.panel_area_m2, self.panel_efficiency, mount),
+        )?;
+        Ok(SolarSpec {
             site,
             sun,
             start_tt_s: if matches!(sun, SunModel::Seed(_)) {
@@ -624,467 +614,256 @@ impl StudyFile {
             } else {
                 start_tt_s
             },
-            step_s: c.num(t, None, "step_h", s.step_h, Range::OpenClosed(0.0, 24.0))? * 3600.0,
-            mission_daylight_s: c.num(
-                t,
-                None,
-                "mission_daylight_days",
-                s.mission_daylight_days,
-                Range::OpenClosed(0.0, 366.0),
-            )? * 86_400.0,
+            step_s: self.step_h * 3600.0,
+            mission_daylight_s: self.mission_daylight_days * 86_400.0,
             panel,
-        };
+        })
+    }
+}
 
-        if self.states.is_empty() {
-            return Err(c.err("", None, "states", "give at least one [[states]] entry".into()));
+impl StateFile {
+    fn resolve(&self) -> DrivingState {
+        DrivingState {
+            name: self.name.clone(),
+            slope_rad: self.slope_deg.to_radians(),
+            side_slope_rad: self.side_slope_deg.to_radians(),
+            heading_rad: self.heading_deg.to_radians(),
+            speed_m_s: self.speed_m_s,
+            slip: self.slip,
+            towed_load_n: self.towed_load_n,
         }
-        let mut states = Vec::new();
-        for (i, st) in self.states.iter().enumerate() {
-            let t = "states";
-            let ix = Some(i);
-            if st.name.trim().is_empty() {
-                return Err(c.err(t, ix, "name", "every state needs a name".into()));
-            }
-            let slope = Range::Open(-45.0, 45.0);
-            states.push(DrivingState {
-                name: st.name.clone(),
-                slope_rad: c.num(t, ix, "slope_deg", st.slope_deg, slope)?.to_radians(),
-                side_slope_rad: c.num(t, ix, "side_slope_deg", st.side_slope_deg, slope)?.to_radians(),
-                heading_rad: c
-                    .num(t, ix, "heading_deg", st.heading_deg, Range::Closed(-360.0, 360.0))?
-                    .to_radians(),
-                speed_m_s: c.num(t, ix, "speed_m_s", st.speed_m_s, Range::OpenClosed(0.0, 2.0))?,
-                slip: c.num(t, ix, "slip", st.slip, Range::Closed(0.0, 0.9))?,
-                towed_load_n: c.num(t, ix, "towed_load_n", st.towed_load_n, Range::ClosedOpen(0.0, 1e6))?,
-            });
-        }
+    }
+}
 
-        let d = &self.design;
-        let t = "design";
-        let radius_bounds_m = c.bounds(t, "radius_m", d.radius_m, Range::Open(0.0, 5.0))?;
-        let width_bounds_m = c.bounds(t, "width_m", d.width_m, Range::Open(0.0, 5.0))?;
-        let grousers = Grousers {
-            count: d.grousers,
-            height_m: c.num(t, None, "grouser_height_m", d.grouser_height_m, Range::Closed(0.0, 1.0))?,
-            thickness_m: c.num(
-                t,
-                None,
-                "grouser_thickness_m",
-                d.grouser_thickness_m,
-                Range::Closed(0.0, 1.0),
-            )?,
-        };
+impl DesignFile {
+    /// The initial wheel, the radius bounds and the width bounds.
+    fn resolve(&self) -> (WheelDesign, (f64, f64), (f64, f64)) {
         let initial = WheelDesign {
-            radius_m: c.num(t, None, "initial_radius_m", d.initial_radius_m, POS)?,
-            width_m: c.num(t, None, "initial_width_m", d.initial_width_m, POS)?,
-            grousers,
+            radius_m: self.initial_radius_m,
+            width_m: self.initial_width_m,
+            grousers: Grousers {
+                count: self.grousers,
+                height_m: self.grouser_height_m,
+                thickness_m: self.grouser_thickness_m,
+            },
         };
-        c.physics(t, "initial_radius_m", initial.geometry())?;
+        (
+            initial,
+            (self.radius_m[0], self.radius_m[1]),
+            (self.width_m[0], self.width_m[1]),
+        )
+    }
+}
 
-        let objectives = match &self.objectives.list {
-            None => formulation.default_objectives(),
+impl ObjectivesFile {
+    fn resolve(&self, c: &Ctx, formulation: Formulation) -> Result<Vec<Objective>> {
+        match &self.list {
+            None => Ok(formulation.default_objectives()),
             Some(list) => list
                 .iter()
-                .map(|o| {
-                    Objective::parse("objectives.list", o).map_err(|e| c.err("objectives", None, "list", e.to_string()))
-                })
-                .collect::<Result<Vec<_>>>()?,
-        };
-        if !(1..=3).contains(&objectives.len()) {
-            return Err(c.err(
-                "objectives",
-                None,
-                "list",
-                format!(
-                    "{} objectives: give one to three of {}",
-                    objectives.len(),
-                    Objective::ALL.map(|o| o.name()).join(", ")
-                ),
-            ));
+                .map(|o| Objective::parse("objectives.list", o).map_err(|e| c.design(e)))
+                .collect(),
         }
+    }
+}
 
-        let dr = &self.drive;
-        let t = "drive";
-        let drive_model = match dr.model.as_str() {
-            "gearmotor" => DriveModel::Gearmotor(Gearmotor {
-                resistance_ohm: c.num(
-                    t,
-                    None,
-                    "resistance_ohm",
-                    dr.resistance_ohm,
-                    Range::ClosedOpen(0.0, 1e4),
-                )?,
-                torque_constant_nm_a: c.num(
-                    t,
-                    None,
-                    "torque_constant_nm_a",
-                    dr.torque_constant_nm_a,
-                    Range::Open(0.0, 100.0),
-                )?,
-                no_load_current_a: c.num(
-                    t,
-                    None,
-                    "no_load_current_a",
-                    dr.no_load_current_a,
-                    Range::ClosedOpen(0.0, 100.0),
-                )?,
-                gear_ratio: c.num(t, None, "gear_ratio", dr.gear_ratio, Range::Closed(1.0, 1e5))?,
-                gear_efficiency: c.num(
-                    t,
-                    None,
-                    "gear_efficiency",
-                    dr.gear_efficiency,
-                    Range::OpenClosed(0.0, 1.0),
-                )?,
-                rated_torque_nm: c.num(t, None, "rated_torque_nm", dr.rated_torque_nm, Range::Open(0.0, 1e5))?,
-                max_torque_nm: c.num(
-                    t,
-                    None,
-                    "max_torque_nm",
-                    dr.max_torque_nm,
-                    Range::Closed(dr.rated_torque_nm, 1e5),
-                )?,
+impl DriveFile {
+    /// The drive model; `fixed` takes the platform's motor efficiency.
+    fn resolve(&self, c: &Ctx, motor_efficiency: f64) -> Result<DriveModel> {
+        match self.model.as_str() {
+            "gearmotor" => Ok(DriveModel::Gearmotor(Gearmotor {
+                resistance_ohm: self.resistance_ohm,
+                torque_constant_nm_a: self.torque_constant_nm_a,
+                no_load_current_a: self.no_load_current_a,
+                gear_ratio: self.gear_ratio,
+                gear_efficiency: self.gear_efficiency,
+                rated_torque_nm: self.rated_torque_nm,
+                max_torque_nm: self.max_torque_nm,
+            })),
+            "fixed" => Ok(DriveModel::Fixed {
+                efficiency: motor_efficiency,
             }),
-            "fixed" => DriveModel::Fixed {
-                efficiency: platform.motor_efficiency,
-            },
-            other => {
-                return Err(c.err(
-                    t,
-                    None,
-                    "model",
-                    format!("unknown drive model {other:?}; valid: gearmotor, fixed"),
-                ));
-            }
-        };
-        let dm = &self.drive_mass;
-        let t = "drive_mass";
-        let sizing_factor = c.num(t, None, "sizing_factor", dm.sizing_factor, Range::Closed(1.0, 100.0))?;
-        let need = |v: Option<f64>, key: &str, law: &str, keys: &str, range: Range| -> Result<f64> {
-            match v {
-                Some(x) => c.num(t, None, key, x, range),
-                None => Err(c.err(
-                    t,
-                    None,
-                    "law",
-                    format!("law {law:?} needs its parameters {keys}; {key} is missing"),
-                )),
-            }
-        };
-        let drive_mass = match dm.law.as_str() {
-            "linear" => DriveMassLaw::Linear {
-                base_kg: need(
-                    dm.base_kg,
-                    "base_kg",
-                    "linear",
-                    "base_kg, kg_per_nm",
-                    Range::ClosedOpen(0.0, 1e4),
-                )?,
-                kg_per_nm: need(
-                    dm.kg_per_nm,
-                    "kg_per_nm",
-                    "linear",
-                    "base_kg, kg_per_nm",
-                    Range::ClosedOpen(0.0, 1e4),
-                )?,
-                sizing_factor,
-            },
-            "power" => DriveMassLaw::Power {
-                coefficient_kg: need(
-                    dm.coefficient_kg,
-                    "coefficient_kg",
-                    "power",
-                    "coefficient_kg, exponent",
-                    Range::Open(0.0, 1e4),
-                )?,
-                exponent: need(
-                    dm.exponent,
-                    "exponent",
-                    "power",
-                    "coefficient_kg, exponent",
-                    Range::Closed(0.0, 3.0),
-                )?,
-                sizing_factor,
-            },
-            other => {
-                return Err(c.err(
-                    t,
-                    None,
-                    "law",
-                    format!("unknown mass law {other:?}; valid: linear (base_kg, kg_per_nm), power (coefficient_kg, exponent)"),
-                ));
-            }
-        };
-        let drive = DriveTrain {
-            model: drive_model,
-            mass: drive_mass,
-        };
-        drive
-            .validate()
-            .map_err(|e| c.err("drive_mass", None, "law", e.to_string()))?;
+            other => Err(c.err(
+                "drive.model",
+                format!("unknown drive model {other:?}; valid: gearmotor, fixed"),
+            )),
+        }
+    }
+}
 
-        let k = &self.constraints;
-        let t = "constraints";
+impl DriveMassFile {
+    fn resolve(&self, c: &Ctx) -> Result<DriveMassLaw> {
+        let need = |v: Option<f64>, key: &str, keys: &str| -> Result<f64> {
+            v.ok_or_else(|| {
+                c.err(
+                    "drive_mass.law",
+                    format!("law {:?} needs its parameters {keys}; {key} is missing", self.law),
+                )
+            })
+        };
+        let sizing_factor = self.sizing_factor;
+        match self.law.as_str() {
+            "linear" => Ok(DriveMassLaw::Linear {
+                base_kg: need(self.base_kg, "base_kg", "base_kg, kg_per_nm")?,
+                kg_per_nm: need(self.kg_per_nm, "kg_per_nm", "base_kg, kg_per_nm")?,
+                sizing_factor,
+            }),
+            "power" => Ok(DriveMassLaw::Power {
+                coefficient_kg: need(self.coefficient_kg, "coefficient_kg", "coefficient_kg, exponent")?,
+                exponent: need(self.exponent, "exponent", "coefficient_kg, exponent")?,
+                sizing_factor,
+            }),
+            other => Err(c.err(
+                "drive_mass.law",
+                format!(
+                    "unknown mass law {other:?}; valid: linear (base_kg, kg_per_nm), power (coefficient_kg, exponent)"
+                ),
+            )),
+        }
+    }
+}
+
+impl ConstraintsFile {
+    /// The constraints, with the `operating-point` formulation's defaults: every state's
+    /// margin non-negative, the wheel torque within the drive's continuous rating, the wheel
+    /// within a 0.30 m stowage diameter (the seed's 0.15 m radius bound, lugs included).
+    fn resolve(&self, c: &Ctx, formulation: Formulation, drive: &DriveModel) -> Result<Vec<Constraint>> {
+        let op = formulation == Formulation::OperatingPoint;
         let mut constraints = Vec::new();
-        match k.aspect_ratio.as_slice() {
+        match self.aspect_ratio.as_slice() {
             [] => {}
-            [lo, hi] => {
-                let (min, max) = c.bounds(t, "aspect_ratio", [*lo, *hi], POS)?;
-                constraints.push(Constraint::AspectRatio { min, max });
-            }
+            [min, max] => constraints.push(Constraint::AspectRatio { min: *min, max: *max }),
             other => {
                 return Err(c.err(
-                    t,
-                    None,
-                    "aspect_ratio",
+                    "constraints.aspect_ratio",
                     format!("{other:?}: give [min, max] or [] for none"),
                 ));
             }
         }
-        if let Some(v) = k.min_power_margin_w.or(if formulation == Formulation::OperatingPoint {
-            Some(0.0)
-        } else {
-            None
-        }) {
-            constraints.push(Constraint::MinPowerMargin {
-                min_w: c.num(t, None, "min_power_margin_w", v, Range::Open(-1e6, 1e6))?,
-            });
+        if let Some(min_w) = self.min_power_margin_w.or(op.then_some(0.0)) {
+            constraints.push(Constraint::MinPowerMargin { min_w });
         }
-        if let Some(v) = k.max_sinkage_m {
-            constraints.push(Constraint::MaxSinkage {
-                max_m: c.num(t, None, "max_sinkage_m", v, Range::Open(0.0, 1.0))?,
-            });
+        if let Some(max_m) = self.max_sinkage_m {
+            constraints.push(Constraint::MaxSinkage { max_m });
         }
-        if let Some(v) = k.max_wheel_mass_kg {
-            constraints.push(Constraint::MaxWheelMass {
-                max_kg: c.num(t, None, "max_wheel_mass_kg", v, Range::Open(0.0, 1e4))?,
-            });
+        if let Some(max_kg) = self.max_wheel_mass_kg {
+            constraints.push(Constraint::MaxWheelMass { max_kg });
         }
-        // The operating-point formulation's defaults: every state's margin non-negative, the
-        // wheel torque within the drive's continuous rating, the wheel within a 0.30 m
-        // stowage diameter (the seed's 0.15 m radius bound, lugs included).
-        let op = formulation == Formulation::OperatingPoint;
-        let rated = match drive.model {
+        let rated = match drive {
             DriveModel::Gearmotor(g) => Some(g.rated_torque_nm),
             DriveModel::Fixed { .. } => None,
         };
-        if let Some(v) = k.max_wheel_torque_nm.or(if op { rated } else { None }) {
-            constraints.push(Constraint::MaxWheelTorque {
-                max_nm: c.num(t, None, "max_wheel_torque_nm", v, Range::Open(0.0, 1e5))?,
-            });
+        if let Some(max_nm) = self.max_wheel_torque_nm.or(if op { rated } else { None }) {
+            constraints.push(Constraint::MaxWheelTorque { max_nm });
         }
-        if let Some(v) = k.stowage_diameter_m.or(if op { Some(0.30) } else { None }) {
-            constraints.push(Constraint::StowageDiameter {
-                max_m: c.num(t, None, "stowage_diameter_m", v, Range::Open(0.0, 20.0))?,
-            });
+        if let Some(max_m) = self.stowage_diameter_m.or(op.then_some(0.30)) {
+            constraints.push(Constraint::StowageDiameter { max_m });
         }
-        let wheel_mass = WheelMass {
-            density_kg_m3: c.num(
-                "wheel_mass",
-                None,
-                "density_kg_m3",
-                self.wheel_mass.density_kg_m3,
-                Range::Open(0.0, 3e4),
-            )?,
-            thickness_m: c.num(
-                "wheel_mass",
-                None,
-                "thickness_m",
-                self.wheel_mass.thickness_m,
-                Range::Open(0.0, 0.1),
-            )?,
-        };
-        let ch = &self.choice;
-        let rule = ch.rule.clone().unwrap_or_else(|| {
-            match formulation {
-                Formulation::Seed => "max-traction",
-                Formulation::OperatingPoint => "closest-to-ideal",
-            }
-            .into()
-        });
-        let choice = match rule.as_str() {
-            "max-traction" => ChoiceRule::MaxTraction {
-                exclude_extremes: ch.exclude_extremes,
-                min_power_margin_w: ch
-                    .min_power_margin_w
-                    .map(|v| c.num("choice", None, "min_power_margin_w", v, Range::Open(-1e6, 1e6)))
-                    .transpose()?,
-            },
-            "knee" => ChoiceRule::Knee,
-            "closest-to-ideal" => ChoiceRule::ClosestToIdeal,
-            other => {
-                return Err(c.err(
-                    "choice",
-                    None,
-                    "rule",
-                    format!("unknown rule {other:?}; valid: max-traction, knee, closest-to-ideal"),
-                ));
-            }
-        };
+        Ok(constraints)
+    }
+}
 
-        let o = &self.optimization;
-        let t = "optimization";
-        let fidelity = Fidelity::parse("optimization.fidelity", &o.fidelity)
-            .map_err(|e| c.err(t, None, "fidelity", e.to_string()))?;
-        use rover_physics::limits::{MAX_GENERATIONS, MAX_MORRIS_LEVELS, MAX_POP_SIZE, MAX_SWEEP_POINTS};
-        if o.pop_size < 4 || o.pop_size % 2 != 0 || o.pop_size > MAX_POP_SIZE {
-            return Err(c.err(
-                t,
-                None,
-                "pop_size",
-                format!(
-                    "{} is out of range: valid is an even number in [4, {MAX_POP_SIZE}]",
-                    o.pop_size
-                ),
-            ));
+impl WheelMassFile {
+    fn resolve(&self) -> WheelMass {
+        WheelMass {
+            density_kg_m3: self.density_kg_m3,
+            thickness_m: self.thickness_m,
         }
-        if o.n_gen < 1 || o.n_gen > MAX_GENERATIONS {
-            return Err(c.err(
-                t,
-                None,
-                "n_gen",
-                format!("{} is out of range: valid range is [1, {MAX_GENERATIONS}]", o.n_gen),
-            ));
+    }
+}
+
+impl ChoiceFile {
+    /// The rule; none given: the formulation's (`max-traction` for `seed`,
+    /// `closest-to-ideal` for `operating-point`).
+    fn resolve(&self, c: &Ctx, formulation: Formulation) -> Result<ChoiceRule> {
+        let rule = self.rule.as_deref().unwrap_or(match formulation {
+            Formulation::Seed => "max-traction",
+            Formulation::OperatingPoint => "closest-to-ideal",
+        });
+        match rule {
+            "max-traction" => Ok(ChoiceRule::MaxTraction {
+                exclude_extremes: self.exclude_extremes,
+                min_power_margin_w: self.min_power_margin_w,
+            }),
+            "knee" => Ok(ChoiceRule::Knee),
+            "closest-to-ideal" => Ok(ChoiceRule::ClosestToIdeal),
+            other => Err(c.err(
+                "choice.rule",
+                format!("unknown rule {other:?}; valid: max-traction, knee, closest-to-ideal"),
+            )),
         }
+    }
+}
+
+impl OptimizationFile {
+    /// The fidelity and NSGA-II's settings.
+    fn resolve(&self, c: &Ctx) -> Result<(Fidelity, Nsga2Params)> {
+        let fidelity = Fidelity::parse("optimization.fidelity", &self.fidelity).map_err(|e| c.design(e))?;
         let nsga2 = Nsga2Params {
-            pop_size: o.pop_size,
-            n_gen: o.n_gen,
-            sbx_prob: c.num(t, None, "sbx_prob", o.sbx_prob, Range::Closed(0.0, 1.0))?,
-            sbx_eta: c.num(t, None, "sbx_eta", o.sbx_eta, Range::ClosedOpen(0.0, 1e4))?,
-            pm_eta: c.num(t, None, "pm_eta", o.pm_eta, Range::ClosedOpen(0.0, 1e4))?,
-            pm_prob_var: Some(c.num(t, None, "pm_prob_var", o.pm_prob_var, Range::Closed(0.0, 1.0))?),
+            pop_size: self.pop_size,
+            n_gen: self.n_gen,
+            sbx_prob: self.sbx_prob,
+            sbx_eta: self.sbx_eta,
+            pm_eta: self.pm_eta,
+            pm_prob_var: Some(self.pm_prob_var),
             ..Nsga2Params::default()
         };
-        let dynamic_duration_s = c.num(
-            t,
-            None,
-            "dynamic_duration_s",
-            o.dynamic_duration_s,
-            Range::OpenClosed(1.0, 3600.0),
-        )?;
-        let dynamic_dt_s = c.num(t, None, "dynamic_dt_s", o.dynamic_dt_s, Range::OpenClosed(0.0, 0.2))?;
+        Ok((fidelity, nsga2))
+    }
+}
 
-        let se = &self.sensitivity;
-        let t = "sensitivity";
-        let sensitivity = if se.enabled {
-            let range = |param: SensParam, key: &str, b: [f64; 2], scale: f64| -> Result<SensRange> {
-                let (lo, hi) = c.bounds(t, key, b, POS)?;
-                Ok(SensRange {
-                    param,
-                    lo: lo * scale,
-                    hi: hi * scale,
-                })
-            };
-            if se.morris_trajectories > 0
-                && (se.morris_levels < 2 || se.morris_levels % 2 != 0 || se.morris_levels > MAX_MORRIS_LEVELS)
-            {
-                return Err(c.err(
-                    t,
-                    None,
-                    "morris_levels",
-                    format!(
-                        "{} is out of range: valid is an even number in [2, {MAX_MORRIS_LEVELS}]",
-                        se.morris_levels
-                    ),
-                ));
-            }
-            if se.sweep_points < 2 || se.sweep_points > MAX_SWEEP_POINTS {
-                return Err(c.err(
-                    t,
-                    None,
-                    "sweep_points",
-                    format!(
-                        "{} is out of range: valid range is [2, {MAX_SWEEP_POINTS}]",
-                        se.sweep_points
-                    ),
-                ));
-            }
-            if se.morris_trajectories > MAX_SWEEP_POINTS {
-                return Err(c.err(
-                    t,
-                    None,
-                    "morris_trajectories",
-                    format!(
-                        "{} is out of range: valid range is [0, {MAX_SWEEP_POINTS}]",
-                        se.morris_trajectories
-                    ),
-                ));
-            }
-            Some(SensitivitySettings {
-                baseline: WheelDesign {
-                    radius_m: initial.radius_m,
-                    width_m: initial.width_m,
-                    grousers: Grousers {
-                        count: se.baseline_grousers,
-                        height_m: c.num(
-                            t,
-                            None,
-                            "baseline_grouser_height_m",
-                            se.baseline_grouser_height_m,
-                            Range::Closed(0.0, 1.0),
-                        )?,
-                        thickness_m: c.num(
-                            t,
-                            None,
-                            "baseline_grouser_thickness_m",
-                            se.baseline_grouser_thickness_m,
-                            Range::Closed(0.0, 1.0),
-                        )?,
-                    },
-                },
-                ranges: vec![
-                    range(SensParam::Radius, "radius_m", se.radius_m, 1.0)?,
-                    range(SensParam::Width, "width_m", se.width_m, 1.0)?,
-                    range(SensParam::LugHeight, "lug_height_m", se.lug_height_m, 1.0)?,
-                    range(SensParam::LugWidth, "lug_width_m", se.lug_width_m, 1.0)?,
-                    range(
-                        SensParam::LugSpacing,
-                        "lug_spacing_deg",
-                        se.lug_spacing_deg,
-                        1f64.to_radians(),
-                    )?,
-                ],
-                sweep_points: se.sweep_points,
-                relative_step: c.num(t, None, "relative_step", se.relative_step, Range::Open(0.0, 0.5))?,
-                morris_trajectories: se.morris_trajectories,
-                morris_levels: se.morris_levels,
-                seed: self.seed,
-            })
-        } else {
-            None
-        };
-
-        let sc = &self.scenarios;
-        let t = "scenarios";
-        for name in &sc.list {
-            if !rover_physics::sim::SCENARIO_PRESETS.contains(&name.as_str()) {
-                return Err(c.err(
-                    t,
-                    None,
-                    "list",
-                    format!(
-                        "unknown scenario {name:?}; valid: {}",
-                        rover_physics::sim::SCENARIO_PRESETS.join(", ")
-                    ),
-                ));
-            }
+impl SensitivityFile {
+    /// The settings around the initial wheel; `None` when disabled.
+    fn resolve(&self, initial: &WheelDesign, seed: u64) -> Option<SensitivitySettings> {
+        if !self.enabled {
+            return None;
         }
+        let range = |param: SensParam, b: [f64; 2], scale: f64| SensRange {
+            param,
+            lo: b[0] * scale,
+            hi: b[1] * scale,
+        };
+        Some(SensitivitySettings {
+            baseline: WheelDesign {
+                radius_m: initial.radius_m,
+                width_m: initial.width_m,
+                grousers: Grousers {
+                    count: self.baseline_grousers,
+                    height_m: self.baseline_grouser_height_m,
+                    thickness_m: self.baseline_grouser_thickness_m,
+                },
+            },
+            ranges: vec![
+                range(SensParam::Radius, self.radius_m, 1.0),
+                range(SensParam::Width, self.width_m, 1.0),
+                range(SensParam::LugHeight, self.lug_height_m, 1.0),
+                range(SensParam::LugWidth, self.lug_width_m, 1.0),
+                range(SensParam::LugSpacing, self.lug_spacing_deg, 1f64.to_radians()),
+            ],
+            sweep_points: self.sweep_points,
+            relative_step: self.relative_step,
+            morris_trajectories: self.morris_trajectories,
+            morris_levels: self.morris_levels,
+            seed,
+        })
+    }
+}
+
+impl ScenariosFile {
+    /// The comparison; the rovers' wheels take the design's lugs.
+    fn resolve(&self, c: &Ctx, grousers: Grousers) -> Result<ScenarioSpec> {
         let mut rovers = Vec::new();
-        for (i, r) in sc.rovers.iter().enumerate() {
-            let t = "scenarios.rovers";
-            let ix = Some(i);
+        for (i, r) in self.rovers.iter().enumerate() {
             let wheel = match (r.radius_m, r.width_m) {
-                (Some(rr), Some(bb)) => Some(WheelDesign {
-                    radius_m: c.num(t, ix, "radius_m", rr, Range::Open(0.0, 5.0))?,
-                    width_m: c.num(t, ix, "width_m", bb, Range::Open(0.0, 5.0))?,
+                (Some(radius_m), Some(width_m)) => Some(WheelDesign {
+                    radius_m,
+                    width_m,
                     grousers,
                 }),
                 (None, None) => None,
                 _ => {
                     return Err(c.err(
-                        t,
-                        ix,
-                        "radius_m",
+                        &format!("scenarios.rovers[{i}].radius_m"),
                         "give both radius_m and width_m, or neither (the chosen design)".into(),
                     ));
                 }
@@ -1092,44 +871,25 @@ impl StudyFile {
             rovers.push(ComparedRover {
                 name: r.name.clone(),
                 wheel,
-                mass_kg: c.num(t, ix, "mass_kg", r.mass_kg, Range::Open(0.0, 1e5))?,
+                mass_kg: r.mass_kg,
                 note: r.note.clone(),
             });
         }
-        let scenarios = ScenarioSpec {
-            enabled: sc.enabled,
-            scenarios: sc.list.clone(),
+        Ok(ScenarioSpec {
+            enabled: self.enabled,
+            scenarios: self.list.clone(),
             rovers,
-            duration_s: c.num(t, None, "duration_s", sc.duration_s, Range::OpenClosed(1.0, 1e5))?,
-            dt_s: c.num(t, None, "dt_s", sc.dt_s, Range::OpenClosed(0.0, 0.2))?,
-        };
+            duration_s: self.duration_s,
+            dt_s: self.dt_s,
+        })
+    }
+}
 
-        let tb = &self.testbed;
-        let t = "testbed";
-        for s in &tb.slips {
-            c.num(t, None, "slips", *s, Range::Closed(-0.9, 0.95))?;
-        }
-        if tb.enabled {
-            let mut distinct = tb.slips.clone();
-            distinct.sort_by(f64::total_cmp);
-            distinct.dedup();
-            if distinct.len() < 2 {
-                return Err(c.err(
-                    t,
-                    None,
-                    "slips",
-                    format!(
-                        "{} distinct slips given; the testbed sweep and its plot need at least 2 \
-                         (or set enabled = false)",
-                        distinct.len()
-                    ),
-                ));
-            }
-        }
-        for p in &tb.calibrate {
-            rover_design::calibrate::CalibParam::parse(p).map_err(|e| c.err(t, None, "calibrate", e.to_string()))?;
-        }
-        let (data, data_source): (Vec<TestPoint>, String) = match &tb.data {
+impl TestbedFile {
+    /// The verification, with its data read (`data` relative to `base`; none: the seed's
+    /// points).
+    fn resolve(&self, base: &Path) -> Result<TestbedSpec> {
+        let (data, data_source): (Vec<TestPoint>, String) = match &self.data {
             Some(f) => {
                 let full = base.join(f);
                 (
@@ -1142,14 +902,56 @@ impl StudyFile {
                 "data/seed_testbed.csv (the seed's measured points, docs/model.md §6)".into(),
             ),
         };
-        let testbed = TestbedSpec {
-            enabled: tb.enabled,
-            slips: tb.slips.clone(),
-            calibrate: tb.calibrate.clone(),
+        Ok(TestbedSpec {
+            enabled: self.enabled,
+            slips: self.slips.clone(),
+            calibrate: self.calibrate.clone(),
             data,
             data_source,
-        };
+        })
+    }
+}
 
+impl StudyFile {
+    /// Parse study TOML; `path` names the file in errors and resolves relative paths. An old
+    /// key name ([`DEPRECATED_KEYS`]) is read as its new one, with a warning (once per key and
+    /// process).
+    pub fn parse(text: &str, path: &Path) -> Result<StudyFile> {
+        let file = crate::error::parse_toml(text, path)?;
+        for (old, note) in deprecated_keys(text, path) {
+            warn_once(old, &note);
+        }
+        Ok(file)
+    }
+
+    /// Validate into a spec. `text` is the file's text, for the line numbers of errors.
+    ///
+    /// Each table is read by its own function, which turns names into their types and
+    /// degrees into radians; the ranges and rules are [`StudySpec::validate`]'s, stated
+    /// there once, its errors placed at their key's line.
+    pub fn resolve(&self, text: &str, path: &Path) -> Result<StudySpec> {
+        let c = Ctx { text, path };
+        let base = path.parent().unwrap_or(Path::new("."));
+        let formulation = self.study.resolve(&c)?;
+        let platform = self.platform.resolve();
+        // A calibrated model (a wheel file with [soil]) brings its fitted [contact] too;
+        // the study's own [contact] keys win.
+        let (soil_name, soil, file_contact) = self.soil.resolve(&c, base)?;
+        let contact = match &file_contact {
+            Some(fc) => self.contact.or(fc).resolve(),
+            None => self.contact.resolve(),
+        };
+        let solar = self.solar.resolve(&c)?;
+        let states = self.states.iter().map(StateFile::resolve).collect();
+        let (initial, radius_bounds_m, width_bounds_m) = self.design.resolve();
+        let objectives = self.objectives.resolve(&c, formulation)?;
+        let drive = DriveTrain {
+            model: self.drive.resolve(&c, platform.motor_efficiency)?,
+            mass: self.drive_mass.resolve(&c)?,
+        };
+        let constraints = self.constraints.resolve(&c, formulation, &drive.model)?;
+        let choice = self.choice.resolve(&c, formulation)?;
+        let (optimization_fidelity, nsga2) = self.optimization.resolve(&c)?;
         let spec = StudySpec {
             name: self.name.clone(),
             formulation,
@@ -1160,28 +962,23 @@ impl StudyFile {
             contact,
             solar,
             states,
-            optimization_fidelity: fidelity,
-            dynamic_duration_s,
-            dynamic_dt_s,
+            optimization_fidelity,
+            dynamic_duration_s: self.optimization.dynamic_duration_s,
+            dynamic_dt_s: self.optimization.dynamic_dt_s,
             initial,
             radius_bounds_m,
             width_bounds_m,
             objectives,
             constraints,
-            wheel_mass,
+            wheel_mass: self.wheel_mass.resolve(),
             choice,
             nsga2,
             seed: self.seed,
-            sensitivity,
-            scenarios,
-            testbed,
+            sensitivity: self.sensitivity.resolve(&initial, self.seed),
+            scenarios: self.scenarios.resolve(&c, initial.grousers)?,
+            testbed: self.testbed.resolve(base)?,
         };
-        spec.validate().map_err(|e| IoError::Value {
-            path: path.to_path_buf(),
-            line: None,
-            key: "study".into(),
-            message: e.to_string(),
-        })?;
+        spec.validate().map_err(|e| c.design(e))?;
         Ok(spec)
     }
 }
@@ -1277,6 +1074,262 @@ mod tests {
         assert!(e.contains("optimization.pop_size") && e.contains("line 2"), "{e}");
     }
 
+    /// `text` with `key = value` written in the `nth` table `table` (`[table]` or
+    /// `[[table]]`): the key's line replaced, or a line added under the header when the table
+    /// does not write the key. Returns the text and the key's 1-based line.
+    fn break_key(text: &str, table: &str, nth: usize, key: &str, value: &str) -> (String, usize) {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let header = |l: &str| {
+            let l = l.split('#').next().unwrap_or("").trim();
+            l == format!("[{table}]") || l == format!("[[{table}]]")
+        };
+        let start = lines
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| header(l))
+            .nth(nth)
+            .map(|(i, _)| i)
+            .unwrap_or_else(|| panic!("no {nth}-th [{table}] in the text"));
+        let end = (start + 1..lines.len())
+            .find(|&i| lines[i].trim_start().starts_with('['))
+            .unwrap_or(lines.len());
+        let written = (start + 1..end).find(|&i| {
+            lines[i]
+                .split_once('=')
+                .is_some_and(|(k, _)| k.trim() == key && !lines[i].trim_start().starts_with('#'))
+        });
+        let line = match written {
+            Some(i) => {
+                lines[i] = format!("{key} = {value}");
+                i
+            }
+            None => {
+                lines.insert(start + 1, format!("{key} = {value}"));
+                start + 1
+            }
+        };
+        (lines.join("\n") + "\n", line + 1)
+    }
+
+    /// One broken value in every table of the study file: the error names the key path, the
+    /// line where the file writes it, and what is wrong. `{i}` in the key path is the entry's
+    /// index in an array of tables.
+    const BROKEN: &[(&str, usize, &str, &str, &str, &str)] = &[
+        (
+            "study",
+            0,
+            "formulation",
+            "\"fast\"",
+            "study.formulation",
+            "unknown formulation",
+        ),
+        (
+            "platform",
+            0,
+            "motor_efficiency",
+            "1.5",
+            "platform.motor_efficiency",
+            "valid range is (0, 1]",
+        ),
+        (
+            "platform",
+            0,
+            "com_forward_m",
+            "0.3",
+            "platform.com_forward_m",
+            "(-0.2, 0.2)",
+        ),
+        ("soil", 0, "preset", "\"kls9\"", "soil.preset", "unknown preset"),
+        ("contact", 0, "a0", "1.5", "contact.a0", "[0, 1]"),
+        ("solar", 0, "latitude_deg", "95.0", "solar.latitude_deg", "[-90, 90]"),
+        ("solar", 0, "step_h", "48.0", "solar.step_h", "(0, 24]"),
+        (
+            "solar",
+            0,
+            "panel_efficiency",
+            "1.5",
+            "solar.panel_efficiency",
+            "(0, 1]",
+        ),
+        ("states", 2, "slope_deg", "60.0", "states[2].slope_deg", "(-45, 45)"),
+        ("states", 1, "speed_m_s", "5.0", "states[1].speed_m_s", "(0, 2]"),
+        ("design", 0, "radius_m", "[0.2, 0.1]", "design.radius_m", "(0.2, 5]"),
+        (
+            "design",
+            0,
+            "grouser_height_m",
+            "2.0",
+            "design.grouser_height_m",
+            "[0, 1]",
+        ),
+        (
+            "objectives",
+            0,
+            "list",
+            "[\"capability\", \"capability\"]",
+            "objectives.list",
+            "listed twice",
+        ),
+        (
+            "constraints",
+            0,
+            "aspect_ratio",
+            "[0.8, 0.5]",
+            "constraints.aspect_ratio",
+            "(0.8, inf)",
+        ),
+        (
+            "constraints",
+            0,
+            "max_sinkage_m",
+            "2.0",
+            "constraints.max_sinkage_m",
+            "(0, 1)",
+        ),
+        (
+            "wheel_mass",
+            0,
+            "thickness_m",
+            "0.5",
+            "wheel_mass.thickness_m",
+            "(0, 0.1)",
+        ),
+        ("drive", 0, "gear_efficiency", "0.0", "drive.gear_efficiency", "(0, 1]"),
+        ("drive", 0, "max_torque_nm", "1.0", "drive.max_torque_nm", "[2, 1e5]"),
+        (
+            "drive_mass",
+            0,
+            "sizing_factor",
+            "0.5",
+            "drive_mass.sizing_factor",
+            "[1, 100]",
+        ),
+        ("choice", 0, "rule", "\"best\"", "choice.rule", "unknown rule"),
+        ("optimization", 0, "pop_size", "7", "optimization.pop_size", "even"),
+        ("optimization", 0, "sbx_eta", "1e5", "optimization.sbx_eta", "[0, 1e4)"),
+        (
+            "optimization",
+            0,
+            "dynamic_dt_s",
+            "0.5",
+            "optimization.dynamic_dt_s",
+            "(0, 0.2]",
+        ),
+        (
+            "sensitivity",
+            0,
+            "lug_spacing_deg",
+            "[90.0, 2.0]",
+            "sensitivity.lug_spacing_deg",
+            "[90, 2]",
+        ),
+        (
+            "sensitivity",
+            0,
+            "morris_levels",
+            "3",
+            "sensitivity.morris_levels",
+            "even number",
+        ),
+        (
+            "sensitivity",
+            0,
+            "baseline_grouser_height_m",
+            "2.0",
+            "sensitivity.baseline_grouser_height_m",
+            "[0, 1]",
+        ),
+        ("scenarios", 0, "dt_s", "0.5", "scenarios.dt_s", "(0, 0.2]"),
+        (
+            "scenarios",
+            0,
+            "list",
+            "[\"flat\", \"moon\"]",
+            "scenarios.list",
+            "unknown scenario",
+        ),
+        (
+            "scenarios.rovers",
+            3,
+            "mass_kg",
+            "-1.0",
+            "scenarios.rovers[3].mass_kg",
+            "(0, 1e5)",
+        ),
+        ("testbed", 0, "slips", "[0.5, 1.5]", "testbed.slips", "[-0.9, 0.95]"),
+        ("testbed", 0, "calibrate", "[\"K\", \"q\"]", "testbed.calibrate", "q"),
+    ];
+
+    fn assert_broken_value_is_located(text: &str, source: &str, case: &(&str, usize, &str, &str, &str, &str)) {
+        let &(table, nth, key, value, key_path, what) = case;
+        let (broken, line) = break_key(text, table, nth, key, value);
+        let e = study_from_text(&broken, Path::new("s.toml"))
+            .map(|_| ())
+            .expect_err(&format!("{source}: {table}.{key} = {value} was accepted"))
+            .to_string();
+        assert!(
+            e.contains(&format!("line {line}: {key_path}")) && e.contains(what),
+            "{source}: {table}.{key} = {value} (line {line}): {e}"
+        );
+    }
+
+    #[test]
+    fn a_range_error_names_the_key_path_and_its_line_in_every_table_of_the_default_study() {
+        let mut tables: Vec<&str> = BROKEN.iter().map(|c| c.0).collect();
+        tables.dedup();
+        // Every table of the file has a case.
+        for header in DEFAULT_STUDY.lines().filter(|l| l.starts_with('[')) {
+            let name = header.trim_matches(|c| c == '[' || c == ']');
+            assert!(tables.contains(&name), "no broken-value case for [{name}]");
+        }
+        for case in BROKEN {
+            assert_broken_value_is_located(DEFAULT_STUDY, "default study", case);
+        }
+    }
+
+    #[test]
+    fn a_range_error_names_the_key_path_and_its_line_in_every_table_of_the_example_study() {
+        let example = include_str!("../../../../examples/study.toml");
+        let mut seen = 0;
+        for case in BROKEN {
+            let header = format!("[{}]", case.0);
+            if case.1 == 0
+                && example
+                    .lines()
+                    .any(|l| l.split('#').next().unwrap_or("").trim() == header)
+            {
+                assert_broken_value_is_located(example, "examples/study.toml", case);
+                seen += 1;
+            }
+        }
+        assert!(seen >= 8, "{seen} cases ran");
+    }
+
+    #[test]
+    fn regression_a_preset_name_in_capitals_is_found_in_a_study_file() {
+        let s = study_from_text("[soil]\npreset = \"KLS1\"\n", Path::new("s.toml")).unwrap();
+        assert_eq!(s.spec.soil_name, "kls1");
+        assert_eq!(s.spec.soil, rover_physics::soil::preset("kls1").unwrap());
+    }
+
+    #[test]
+    fn the_old_platform_key_names_are_read_as_the_new_ones_and_noted() {
+        let text = "[platform]\navionics_w = 20.0\ncg_height_m = 0.3\ncg_forward_m = 0.01\n";
+        let s = study_from_text(text, Path::new("s.toml")).unwrap().spec;
+        assert_eq!(s.platform.avionics_power_w, 20.0);
+        assert_eq!(s.platform.com_height_m, 0.3);
+        assert_eq!(s.platform.com_forward_m, 0.01);
+        let notes = deprecated_keys(text, Path::new("s.toml"));
+        assert_eq!(notes.len(), 3);
+        assert!(
+            notes[0].1.contains("line 2") && notes[0].1.contains("platform.avionics_power_w"),
+            "{notes:?}"
+        );
+        assert!(deprecated_keys(DEFAULT_STUDY, Path::new("d")).is_empty());
+        // Both names at once is an error, not a silent choice.
+        assert!(study_from_text("[platform]\navionics_w = 1.0\navionics_power_w = 2.0\n", Path::new("s")).is_err());
+    }
+
     #[test]
     fn the_formulation_sets_the_default_objectives_constraints_and_rule() {
         let op = default_study().unwrap().spec;
@@ -1289,7 +1342,7 @@ mod tests {
         assert!(op.constraints.contains(&Constraint::MaxWheelTorque { max_nm: 2.0 }));
         assert!(op.constraints.contains(&Constraint::StowageDiameter { max_m: 0.30 }));
         assert!(op.constraints.contains(&Constraint::MinPowerMargin { min_w: 0.0 }));
-        assert_eq!(op.platform.avionics_w, 14.0);
+        assert_eq!(op.platform.avionics_power_w, 14.0);
         let seed = study_from_text_as(DEFAULT_STUDY, Path::new("d"), Some("seed"))
             .unwrap()
             .spec;
@@ -1320,11 +1373,15 @@ mod tests {
     }
 
     #[test]
-    fn key_line_tracks_tables_and_arrays_of_tables() {
-        let text = "a = 1\n[t]\nk = 2 # c\n[[s]]\nk = 3\n[[s]]\nk = 4\n";
-        assert_eq!(key_line(text, "", None, "a"), Some(1));
-        assert_eq!(key_line(text, "t", None, "k"), Some(3));
-        assert_eq!(key_line(text, "s", Some(1), "k"), Some(7));
-        assert_eq!(key_line(text, "t", None, "missing"), None);
+    fn key_path_line_tracks_tables_and_arrays_of_tables() {
+        let text = "a = 1\n[t]\nk = 2 # c\nb = [1, 2]\n[[s]]\nk = 3\n[[s]]\nk = 4\n[u]\n[[u.v]]\nk = 5\n";
+        assert_eq!(key_path_line(text, "a"), Some(1));
+        assert_eq!(key_path_line(text, "t.k"), Some(3));
+        assert_eq!(key_path_line(text, "t.b.min"), Some(4));
+        assert_eq!(key_path_line(text, "s[1].k"), Some(8));
+        assert_eq!(key_path_line(text, "u.v[0].k"), Some(11));
+        assert_eq!(key_path_line(text, "t.k, t.b"), Some(3));
+        assert_eq!(key_path_line(text, "t.missing"), None);
+        assert_eq!(key_path_line(text, "s[2].k"), None);
     }
 }

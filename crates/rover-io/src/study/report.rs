@@ -1272,7 +1272,7 @@ pub fn report_html(o: &StudyOutputs) -> Result<String> {
     for a in [
         format!(
             "Reference rover (seed Fig. 7 is not in the text): {} kg with the initial wheels and drives, wheelbase {} m, track {} m, centre of mass {} m above the ground, 4 driven wheels on a passive differential rocker, motor efficiency {} (seed formulation), avionics {} W (back-solved from the seed's +1.919 W margin of its initial wheel).",
-            p.mass_kg, p.wheelbase_m, p.track_m, p.cg_height_m, p.motor_efficiency, p.avionics_w
+            p.mass_kg, p.wheelbase_m, p.track_m, p.com_height_m, p.motor_efficiency, p.avionics_power_w
         ),
         match s.drive.model {
             rover_design::study::DriveModel::Gearmotor(g) => format!(

@@ -94,18 +94,26 @@ pub struct RoverParams {
     pub panel: Panel,
 }
 
+/// The seed's drive power (eq. 23), the one statement of it: the electrical power \[W\] a
+/// drive of constant efficiency η draws for the mechanical power `mech_w` = τ ω it delivers:
+/// τω/η when driving; when braking (τω < 0) zero, or τω η returned to the bus with
+/// `regenerative` braking.
+pub fn drive_power_w(mech_w: f64, efficiency: f64, regenerative: bool) -> f64 {
+    if mech_w >= 0.0 {
+        mech_w / efficiency
+    } else if regenerative {
+        mech_w * efficiency
+    } else {
+        0.0
+    }
+}
+
 impl RoverParams {
     /// Electrical power a wheel's drive draws for the mechanical power `mech_w` = τ ω it
     /// delivers \[W\] (seed eq. 23): τω/η when driving; when braking (τω < 0) zero, or
     /// τω η returned to the bus with regenerative braking on.
     pub fn drive_power_w(&self, mech_w: f64) -> f64 {
-        if mech_w >= 0.0 {
-            mech_w / self.motor_efficiency
-        } else if self.regenerative_braking {
-            mech_w * self.motor_efficiency
-        } else {
-            0.0
-        }
+        drive_power_w(mech_w, self.motor_efficiency, self.regenerative_braking)
     }
 
     /// The reference rover of docs/model.md §4: 4 wheels all driven on a passive differential

@@ -71,9 +71,11 @@ fn bekker(
 /// make kc/b + kφ negative for wheels under 0.07 m wide at lunar gravity.
 const EARTH_G: f64 = 9.81;
 
-/// The preset of that name, validated; `None` for an unknown name.
+/// The preset of that name, validated; `None` for an unknown name. Names are
+/// case-insensitive (`KLS1` is `kls1`), here and so wherever a soil is looked up by name:
+/// every command's `--soil`, the study file's `[soil] preset`, Python's `Soil.preset`.
 pub fn preset(name: &str) -> Option<Soil> {
-    let p = match name {
+    let p = match name.to_ascii_lowercase().as_str() {
         // KLS-1 as the seed's Table 1 gives it: γd = 1.756 t m⁻³, n = 0.5425,
         // keq = 1.1453 "kN/m^n", c = 1999.99 Pa, φ = 41.55°, K = 0.0017 m.
         //
