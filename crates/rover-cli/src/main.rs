@@ -6,12 +6,39 @@
 
 mod cmd;
 
-use clap::{Parser, Subcommand};
+use clap::error::{ContextKind, ContextValue, ErrorKind};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::process::ExitCode;
+
+/// What `rover-mdo --help` says first: what the tool is for and its main commands.
+const LONG_ABOUT: &str = "\
+Wheel and mobility-power design for solar-powered planetary rovers.
+
+rover-mdo sizes the wheels of a small solar-powered rover for a soil and a site: the
+terramechanics of one wheel (Bekker-Wong pressure-sinkage, Janosi-Hanamoto shear), the power
+a panel gets from the Sun and what the drives use, the rover driving a scenario, and a
+multi-objective optimization of the wheel that closes the mobility-power budget.
+
+Main commands:
+  wheel       one wheel's equilibrium on a soil; `wheel sweep` over slip, `wheel calibrate`
+              to fit the model to single-wheel tests, `wheel validate` against them
+  soil        the soil presets (`soil list`, `soil show`) and `soil fit` to test data
+  power       Sun position and panel power at a site; `power map` by latitude and month
+  sim         a rover driving a scenario (slopes, craters, rocks, a DEM): series and plots
+  study       the whole design study (the seed's case by default) and its HTML report
+  testbed     the seed's single-wheel testbed against its measurements
+
+Start with `rover-mdo study --quick --out results/quick`, or `rover-mdo wheel --help`.
+Every flag's unit is in its name (`--wheel-radius-m`); docs/ has the models and the files.";
 
 /// Wheel and mobility–power design for solar-powered planetary rovers.
 #[derive(Debug, Parser)]
-#[command(name = "rover-mdo", version, about, long_about = None)]
+#[command(
+    name = "rover-mdo",
+    version,
+    about = "Wheel and mobility-power design for solar-powered planetary rovers",
+    long_about = LONG_ABOUT
+)]
 struct Cli {
     /// Log verbosity (error, warn, info, debug, trace); `RUST_LOG` overrides it.
     #[arg(long, global = true, default_value = "warn")]
@@ -70,8 +97,44 @@ enum BenchWhat {
     },
 }
 
+/// Parse the command line. A near-miss of a flag (`--radius-m`) is pointed to the flag's
+/// current name (`--wheel-radius-m`), never to a deprecated alias (`--radius`), which the
+/// parser's own suggestion may pick as the closer spelling.
+fn parse() -> Cli {
+    Cli::try_parse().unwrap_or_else(|mut e| {
+        if e.kind() == ErrorKind::UnknownArgument {
+            let args: Vec<String> = std::env::args().collect();
+            if let Some(current) = current_name_of_suggestion(&e, &args) {
+                e.insert(ContextKind::SuggestedArg, ContextValue::String(current));
+            }
+        }
+        e.exit()
+    })
+}
+
+/// When the parser suggests a deprecated alias, the current long name of its flag, found in
+/// the subcommand that `args` name.
+fn current_name_of_suggestion(e: &clap::Error, args: &[String]) -> Option<String> {
+    let Some(ContextValue::String(suggested)) = e.get(ContextKind::SuggestedArg) else {
+        return None;
+    };
+    let alias = suggested.trim_start_matches('-');
+    let mut root = Cli::command();
+    root.build();
+    let mut cmd = &root;
+    for a in args.iter().skip(1) {
+        if let Some(sub) = cmd.find_subcommand(a) {
+            cmd = sub;
+        }
+    }
+    cmd.get_arguments()
+        .find(|arg| arg.get_all_aliases().is_some_and(|v| v.contains(&alias)))
+        .and_then(|arg| arg.get_long())
+        .map(|long| format!("--{long}"))
+}
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = parse();
     init_tracing(&cli.log);
     remove_temporaries_on_signals();
     let result = match cli.command {

@@ -154,3 +154,83 @@ fn example_soil_file_is_the_lunar_nominal_preset() {
         args(&["--soil", "lunar-nominal"])
     );
 }
+
+/// The files the documented commands write, by flag (`--out DIR`, `--csv FILE`, ...) or
+/// by a shell redirection, as a user who runs them from the repository root would get
+/// them: every shell block of README.md and docs/*.md.
+fn documented_outputs(root: &Path) -> Vec<(String, String)> {
+    const FLAGS: [&str; 7] = [
+        "--out",
+        "--csv",
+        "--toml",
+        "--plot",
+        "--summary-json",
+        "--posterior-csv",
+        "--samples-out",
+    ];
+    let mut docs = vec![root.join("README.md")];
+    let mut more: Vec<_> = std::fs::read_dir(root.join("docs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    more.sort();
+    docs.extend(more);
+    let mut out = Vec::new();
+    for doc in docs {
+        let text = std::fs::read_to_string(&doc).unwrap();
+        let name = doc.file_name().unwrap().to_string_lossy().into_owned();
+        let mut in_shell = false;
+        for line in text.replace("\\\n", " ").lines() {
+            let t = line.trim_start();
+            if let Some(lang) = t.strip_prefix("```") {
+                in_shell = !in_shell && matches!(lang.trim(), "sh" | "bash" | "shell");
+                continue;
+            }
+            if !in_shell {
+                continue;
+            }
+            let code = line.split(" #").next().unwrap_or("");
+            let words: Vec<&str> = code.split_whitespace().collect();
+            for (i, w) in words.iter().enumerate() {
+                let next = words.get(i + 1).filter(|n| !n.starts_with('-'));
+                if let Some(n) = next
+                    && (FLAGS.contains(w) || *w == ">" || *w == ">>")
+                {
+                    out.push((n.trim_matches('"').to_string(), name.clone()));
+                }
+            }
+            // `cargo run --release -- study` with no --out writes results/.
+            if code.contains("-- study") && !code.contains("--out") {
+                out.push(("results".into(), name.clone()));
+            }
+        }
+    }
+    out
+}
+
+/// The commands of the README and the docs left files in the repository root that git
+/// showed as untracked: each output they name is covered by .gitignore.
+#[test]
+fn regression_documented_commands_write_only_ignored_files() {
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."));
+    let outputs = documented_outputs(root);
+    assert!(
+        outputs.iter().any(|(p, _)| p == "sweep.csv"),
+        "the scan found no output: {outputs:?}"
+    );
+    for (path, doc) in outputs {
+        if path.starts_with('/') || path.starts_with('$') || path.starts_with('~') || path.contains("HOST") {
+            continue;
+        }
+        let ignored = std::process::Command::new("git")
+            .args(["check-ignore", "-q", "--no-index", &path])
+            .current_dir(root)
+            .status()
+            .expect("git, to read .gitignore");
+        assert!(
+            ignored.success(),
+            "{doc}: a command writes {path}, which .gitignore does not cover"
+        );
+    }
+}

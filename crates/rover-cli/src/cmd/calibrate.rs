@@ -47,11 +47,11 @@ pub struct CalibrateArgs {
     )]
     grouser_thickness: Option<f64>,
     /// Output directory: writes the calibrated model as `wheel.toml` there and, with
-    /// --posterior, the samples as `posterior.csv` (created if missing).
-    #[arg(long, required_unless_present = "toml")]
+    /// --posterior, the samples as `posterior.csv` (created if missing). This or --toml.
+    #[arg(long)]
     out: Option<PathBuf>,
     /// The calibrated model to write (a wheel file with [soil], [contact] and
-    /// [calibration]), instead of `--out`'s `wheel.toml`.
+    /// [calibration]), instead of `--out`'s `wheel.toml`. This or --out.
     #[arg(long)]
     toml: Option<PathBuf>,
     /// Plot model against measurement, before and after (.svg or .png); with --posterior,
@@ -96,6 +96,10 @@ pub fn parse_weights(s: &str) -> Result<Weights> {
 
 /// Run `wheel calibrate`.
 pub fn run(a: &CalibrateArgs) -> Result<()> {
+    // The data first: a missing or bad file is the first thing to fix. Then where the
+    // result goes (--out or --toml, checked here rather than by the parser, which would
+    // report it before the data).
+    let points = read_test_points(&a.data).context("--data")?;
     let out_path = super::output_file(a.out.as_deref(), a.toml.as_deref(), "wheel.toml", "--toml")?
         .context("wheel calibrate: give --out DIR or --toml FILE")?;
     let samples_path = match (&a.samples_out, &a.toml) {
@@ -111,7 +115,6 @@ pub fn run(a: &CalibrateArgs) -> Result<()> {
     if let Some(p) = &a.plot {
         super::check_output_file("--plot", p)?;
     }
-    let points = read_test_points(&a.data)?;
     let soil = super::soil::resolve_soil(&a.soil).context("--soil")?;
     let contact = match &a.wheel_file {
         Some(p) => rover_io::load_wheel_file(p).context("--wheel-file")?.contact.resolve(),

@@ -117,6 +117,11 @@ pub fn run(a: FitArgs) -> Result<()> {
         super::check_output_file("--plot", p)?;
     }
     let base = resolve_soil(&a.base_soil).context("--base-soil")?;
+    // A preset is recorded by its own name, whatever the case it was given in.
+    let mut a = a;
+    if let Some(p) = rover_physics::soil::preset(&a.base_soil) {
+        a.base_soil = p.name().to_string();
+    }
     let mut fits = Fits {
         ps: None,
         peak: None,

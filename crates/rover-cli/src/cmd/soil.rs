@@ -1,6 +1,6 @@
 //! `rover-mdo soil list`, `soil show NAME` and `soil fit` (in `fit.rs`).
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
 use rover_io::{Cell, SoilFile, Table};
 use rover_physics::soil::{PRESET_NAMES, PressureSinkage, Soil, preset};
@@ -36,19 +36,10 @@ enum ShowFormat {
     Toml,
 }
 
-/// Resolve a soil from a preset name or a soil file path.
+/// Resolve a soil from a preset name (case-insensitive) or a soil file path
+/// ([`rover_io::soil_file::soil_by_name`], the lookup of every command and the study file).
 pub fn resolve_soil(name_or_path: &str) -> Result<Soil> {
-    if let Some(s) = preset(&name_or_path.to_ascii_lowercase()) {
-        return Ok(s);
-    }
-    let p = Path::new(name_or_path);
-    if p.exists() {
-        return Ok(rover_io::load_soil(p)?);
-    }
-    bail!(
-        "soil '{name_or_path}' is neither a preset ({}) nor an existing file",
-        PRESET_NAMES.join(", ")
-    )
+    Ok(rover_io::soil_file::soil_by_name(name_or_path, Path::new(""))?.1)
 }
 
 /// Resolve `--soil NAME` / `--soil-file FILE` (the file wins).

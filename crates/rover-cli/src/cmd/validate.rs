@@ -74,12 +74,8 @@ fn row(model: &str, s: &ErrorSummary) -> Vec<Cell> {
 /// Run `wheel validate`.
 pub fn run(a: &ValidateArgs) -> Result<()> {
     let points = read_test_points(&a.data)?;
-    let path = std::path::Path::new(&a.soil);
-    let (soil, file_contact) = if rover_physics::soil::preset(&a.soil.to_ascii_lowercase()).is_none() && path.exists() {
-        rover_io::soil_file::load_soil_with_contact(path).context("--soil")?
-    } else {
-        (super::soil::resolve_soil(&a.soil).context("--soil")?, None)
-    };
+    let (_, soil, file_contact) =
+        rover_io::soil_file::soil_by_name(&a.soil, std::path::Path::new("")).context("--soil")?;
     let mut contact_file = file_contact.unwrap_or_default();
     if let Some(p) = &a.wheel_file {
         contact_file = rover_io::load_wheel_file(p)
