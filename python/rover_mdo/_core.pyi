@@ -261,7 +261,7 @@ def calibrate(
     soil: Optional[SoilArg] = None,
     contact: Optional[Contact] = None,
     gravity_m_s2: float = 9.81,
-    grouser_thickness_m: float = 0.002,
+    grouser_thickness_m: Optional[float] = None,
     weights: Tuple[float, float, float] = (1.0, 1.0, 1.0),
 ) -> dict[str, Any]:
     """Calibrate wheel-soil parameters to single-wheel tests."""

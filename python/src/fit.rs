@@ -91,8 +91,9 @@ pub fn fit_pressure_sinkage<'py>(
 
 /// Fit the Mohr–Coulomb envelope τmax = c + σ tan φ to peak shear strengths τmax [Pa] at
 /// normal stresses σ [Pa] by linear least squares (c fixed at 0 when the free fit gives
-/// c < 0). Values `cohesion_pa` [Pa] and `friction_angle_rad` [rad]; also
-/// `friction_angle_deg` and `cohesion_fixed_at_zero`.
+/// c < 0). Values `cohesion_pa` [Pa], `friction_angle_rad` [rad] and `friction_angle_deg`
+/// [deg], each also in `values`, `std_errors` and `units` under its own name and in its own
+/// unit; and `cohesion_fixed_at_zero`.
 #[pyfunction]
 pub fn fit_mohr_coulomb<'py>(
     py: Python<'py>,
@@ -111,7 +112,20 @@ pub fn fit_mohr_coulomb<'py>(
         .collect();
     let r = fit::fit_mohr_coulomb(&pts).map_err(errors::design)?;
     let d = report(py, &r.report)?;
+    // The fit reports φ in radians; its value and standard error in degrees go beside them,
+    // under the name with the unit.
+    if let Some(p) = r.report.params.iter().find(|p| p.name == "friction_angle_rad") {
+        for (table, v) in [("values", p.value), ("std_errors", p.std_error)] {
+            d.get_item(table)?
+                .ok_or_else(|| errors::value(format!("report without {table}")))?
+                .set_item("friction_angle_deg", v.to_degrees())?;
+        }
+        d.get_item("units")?
+            .ok_or_else(|| errors::value("report without units"))?
+            .set_item("friction_angle_deg", "deg")?;
+    }
     d.set_item("cohesion_pa", r.cohesion_pa)?;
+    d.set_item("friction_angle_rad", r.friction_angle_rad)?;
     d.set_item("friction_angle_deg", r.friction_angle_rad.to_degrees())?;
     d.set_item("cohesion_fixed_at_zero", r.cohesion_fixed_at_zero)?;
     Ok(d)
@@ -151,12 +165,14 @@ pub fn fit_janosi_hanamoto<'py>(
 /// (`radius_m`, `width_m`, `grousers`, `grouser_height_m`), its `load_n` and `slip`, and
 /// what was measured (`sinkage_m`, `drawbar_pull_n`, `torque_nm`; NaN where not measured).
 /// Weighted least squares by Levenberg–Marquardt on the relative residuals
-/// (docs/calibration.md). Returns the report, `soil` (the calibrated `Soil`), `contact`,
+/// (docs/calibration.md). `grouser_thickness_m` [m] is the lug thickness of lugged test
+/// wheels, with no default, as `--grouser-thickness-m` on the command line: a lugged wheel
+/// without it is an error. Returns the report, `soil` (the calibrated `Soil`), `contact`,
 /// and the errors `before` and `after` per quantity.
 #[pyfunction]
 #[pyo3(signature = (*, radius_m, width_m, load_n, slip, sinkage_m=None, drawbar_pull_n=None, torque_nm=None,
     grousers=None, grouser_height_m=None, fit=vec!["K".to_string(), "n1".to_string()], soil=None, contact=None,
-    gravity_m_s2=9.81, grouser_thickness_m=0.002, weights=(1.0, 1.0, 1.0)))]
+    gravity_m_s2=9.81, grouser_thickness_m=None, weights=(1.0, 1.0, 1.0)))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
@@ -173,7 +189,7 @@ pub fn calibrate<'py>(
     soil: Option<&Bound<'py, PyAny>>,
     contact: Option<&Bound<'py, Contact>>,
     gravity_m_s2: f64,
-    grouser_thickness_m: f64,
+    grouser_thickness_m: Option<f64>,
     weights: (f64, f64, f64),
 ) -> PyResult<Bound<'py, PyDict>> {
     let nan = f64::NAN.into_pyobject(py)?.into_any();
@@ -215,7 +231,9 @@ pub fn calibrate<'py>(
         .collect::<Result<_, _>>()
         .map_err(errors::design)?;
     rover_physics::error::positive("gravity_m_s2", gravity_m_s2).map_err(|e| errors::physics(e, ""))?;
-    rover_physics::error::positive("grouser_thickness_m", grouser_thickness_m).map_err(|e| errors::physics(e, ""))?;
+    if let Some(t) = grouser_thickness_m {
+        rover_physics::error::positive("grouser_thickness_m", t).map_err(|e| errors::physics(e, ""))?;
+    }
     let soil = match soil {
         Some(s) => soil_arg(s)?,
         None => crate::soil::resolve("kls1")?,
@@ -224,7 +242,7 @@ pub fn calibrate<'py>(
         soil,
         contact: contact.map(|c| c.get().inner).unwrap_or_default(),
         gravity_m_s2,
-        grouser_thickness_m,
+        grouser_thickness_m: grouser_thickness_m.unwrap_or(0.0),
         weights: Weights {
             sinkage: weights.0,
             drawbar_pull: weights.1,

@@ -4,7 +4,7 @@ use crate::errors;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rover_io::soil_file::{PressureSinkageFile, SoilFile};
-use rover_physics::soil::{PRESET_NAMES, PressureSinkage, preset};
+use rover_physics::soil::{PRESET_NAMES, PressureSinkage};
 use std::path::PathBuf;
 
 /// A validated soil: a pressure–sinkage law σ = k zⁿ, Mohr–Coulomb strength
@@ -27,19 +27,11 @@ pub fn soil_from_file_fields(f: &SoilFile) -> PyResult<rover_physics::soil::Soil
 }
 
 /// The preset `name` (case-insensitive), or the soil file at `name` when no preset has that
-/// name: the command line's `--soil NAME`.
+/// name: the command line's `--soil NAME` ([`rover_io::soil_file::soil_by_name`]).
 pub fn resolve(name: &str) -> PyResult<rover_physics::soil::Soil> {
-    if let Some(s) = preset(&name.to_ascii_lowercase()) {
-        return Ok(s);
-    }
-    let p = std::path::Path::new(name);
-    if p.exists() {
-        return rover_io::load_soil(p).map_err(errors::io);
-    }
-    Err(errors::value(format!(
-        "soil '{name}' is neither a preset ({}) nor an existing file",
-        PRESET_NAMES.join(", ")
-    )))
+    rover_io::soil_file::soil_by_name(name, std::path::Path::new(""))
+        .map(|(_, soil, _)| soil)
+        .map_err(errors::io)
 }
 
 /// A `Soil`, a preset name or a soil-file path.

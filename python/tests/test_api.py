@@ -73,3 +73,38 @@ def test_the_docs_python_examples_run(doc, tmp_path, monkeypatch):
         if "LocalCluster(" in code:
             continue  # test_distributed.py runs this path on its own 2-worker LocalCluster
         exec(compile(code, f"{doc} example", "exec"), {"__name__": "__main__"})
+
+
+def extras():
+    """The optional dependencies of python/pyproject.toml: extra name -> package names."""
+    text = (ROOT / "python" / "pyproject.toml").read_text()
+    section = text.split("[project.optional-dependencies]", 1)[1].split("\n[", 1)[0]
+    out = {}
+    for name, deps in re.findall(r"^(\w[\w-]*)\s*=\s*\[(.*)\]\s*$", section, flags=re.M):
+        out[name] = {re.split(r"[<>=\[ ]", d.strip().strip('"'))[0] for d in deps.split(",") if d.strip()}
+    return out
+
+
+@pytest.mark.parametrize("doc", ["README.md", "docs/python.md", "python/README.md"])
+def test_the_docs_install_what_their_examples_import_without_a_second_rust_build(doc):
+    text = (ROOT / doc).read_text()
+    installs = re.findall(r"^.*pip install [^\n]*\./python[^\n]*$", text, flags=re.M)
+    assert installs, f"{doc} has no install line"
+    # pip builds in python/target unless told to reuse the workspace's target directory.
+    for line in installs:
+        assert 'CARGO_TARGET_DIR="$PWD/target"' in line, line
+    named = set()
+    for line in installs:
+        for group in re.findall(r"\./python\[([\w,-]+)\]", line):
+            named |= set(group.split(","))
+    known = extras()
+    assert named <= set(known), named - set(known)
+    provided = set().union(set(), *(known[n] for n in named)) | {"numpy"}
+    # A package the text tells to install on its own (`pip install dask-jobqueue`).
+    provided |= {p.replace("-", "_") for p in re.findall(r"pip install ([A-Za-z][\w-]*)", text)}
+    imported = set()
+    for code in python_blocks(ROOT / doc):
+        imported |= set(re.findall(r"^\s*import (\w+)", code, flags=re.M))
+        imported |= set(re.findall(r"^\s*from (\w+)", code, flags=re.M))
+    third_party = imported - {"rover_mdo", "json", "math", "pathlib", "os", "sys", "csv"}
+    assert third_party <= provided, f"{doc} imports {third_party - provided}, which no install line provides"

@@ -89,3 +89,37 @@ def test_calibration_on_arrays_equals_rover_mdo_wheel_calibrate(cli, tmp_path):
     assert r["values"]["shear_modulus_m"] == ref["soil"]["shear_modulus_x_m"] == r["soil"].shear_modulus_x_m
     assert r["values"]["slip_sinkage_n1"] == ref["contact"]["slip_sinkage_n1"] == r["contact"].slip_sinkage_n1
     assert r["after"]["torque_nm"]["rmse"] < r["before"]["torque_nm"]["rmse"]
+
+
+def test_fit_mohr_coulomb_gives_each_angle_with_its_own_standard_error_and_unit():
+    p = read("kls1_shear_peak.csv")
+    m = rover_mdo.fit_mohr_coulomb(p["normal_stress_pa"], p["shear_strength_pa"])
+    assert m["units"]["friction_angle_rad"] == "rad" and m["units"]["friction_angle_deg"] == "deg"
+    assert m["friction_angle_rad"] == m["values"]["friction_angle_rad"]
+    assert m["friction_angle_deg"] == pytest.approx(math.degrees(m["friction_angle_rad"]), rel=1e-15)
+    assert m["values"]["friction_angle_deg"] == pytest.approx(math.degrees(m["values"]["friction_angle_rad"]), rel=1e-15)
+    assert m["std_errors"]["friction_angle_deg"] == pytest.approx(
+        math.degrees(m["std_errors"]["friction_angle_rad"]), rel=1e-15
+    )
+    assert m["std_errors"]["friction_angle_rad"] < 0.1  # radians: a tenth of a radian is 5.7°
+
+
+def test_calibrate_assumes_no_lug_thickness_as_the_command_line_does():
+    t = read("seed_testbed.csv")
+    n = len(t["radius_m"])
+    args = dict(radius_m=t["radius_m"], width_m=t["width_m"], load_n=t["load_n"], slip=t["slip"],
+                sinkage_m=t["sinkage_m"], drawbar_pull_n=t["drawbar_pull_n"], torque_nm=t["torque_nm"],
+                grousers=np.full(n, 12.0), grouser_height_m=np.full(n, 0.005), fit=["K", "n1"])
+    with pytest.raises(ValueError, match="grouser_thickness_m"):
+        rover_mdo.calibrate(**args)
+    r = rover_mdo.calibrate(**args, grouser_thickness_m=0.002)
+    assert r["dof"] == 6
+    # Smooth wheels need none.
+    rover_mdo.calibrate(**{**args, "grousers": np.zeros(n)})
+
+
+def test_soil_preset_names_are_case_insensitive():
+    assert rover_mdo.Soil.preset("KLS1").name == "kls1"
+    assert rover_mdo.Soil.preset("Lunar-Nominal").name == "lunar-nominal"
+    with pytest.raises(ValueError, match="neither a preset"):
+        rover_mdo.Soil.preset("kls9")
