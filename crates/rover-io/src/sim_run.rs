@@ -9,7 +9,7 @@ use crate::scenario_file::{DEFAULT_PRESET, Origin, ScenarioFile, named};
 use crate::table::{Cell, Table};
 use rover_physics::rover::{Rover, RoverParams};
 use rover_physics::sim::{Ground, Output, Path as SimPath, Plane, Row, Scenario, WheelState, WithRocks, simulate};
-use rover_physics::soil::{PRESET_NAMES, Soil, preset};
+use rover_physics::soil::{PRESET_NAMES, Soil};
 use rover_physics::terrain::{self, CraterField, GridSpec, HeightMap, Rock, RockField};
 use rover_physics::wheel::{ContactParams, RepetitiveLoading, WheelGeometry};
 use std::path::Path;
@@ -178,25 +178,24 @@ impl ScenarioFile {
     }
 
     /// The soil file's soil, or the preset `soil` names (case-insensitive), or the soil
-    /// file it names.
+    /// file it names: the lookup of every command and the study file
+    /// ([`crate::soil_file::soil_by_name`]).
     fn soil(&self, origin: &Origin) -> Result<Soil> {
         if let Some(p) = &self.soil_file {
             return crate::load_soil(p);
         }
         let name = self.soil.as_deref().unwrap_or(DEFAULT_SOIL);
-        if let Some(s) = preset(&name.to_ascii_lowercase()) {
-            return Ok(s);
+        match crate::soil_file::soil_by_name(name, Path::new("")) {
+            Ok((_, soil, _)) => Ok(soil),
+            Err(crate::IoError::UnknownSoil { .. }) => Err(origin.value(
+                "soil",
+                format!(
+                    "{name:?} is neither a soil preset ({}) nor an existing file",
+                    PRESET_NAMES.join(", ")
+                ),
+            )),
+            Err(e) => Err(e),
         }
-        if Path::new(name).exists() {
-            return crate::load_soil(Path::new(name));
-        }
-        Err(origin.value(
-            "soil",
-            format!(
-                "{name:?} is neither a soil preset ({}) nor an existing file",
-                PRESET_NAMES.join(", ")
-            ),
-        ))
     }
 
     /// The seeded Golombek–Rapp rock field of `rocks` over `extent` (x0, y0, x1, y1), less
