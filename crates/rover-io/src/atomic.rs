@@ -57,29 +57,82 @@ pub fn temp_owner(file_name: &str) -> Option<u32> {
     pid.parse().ok()
 }
 
+/// Remove the temporary files (`.NAME.tmpPID`, regular files) of dead processes in `dir`;
+/// returns them.
+pub fn remove_dead_temps(dir: &Path) -> Vec<PathBuf> {
+    let mut removed = Vec::new();
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return removed;
+    };
+    for e in rd.filter_map(|e| e.ok()) {
+        let name = e.file_name();
+        let Some(pid) = name.to_str().and_then(temp_owner) else {
+            continue;
+        };
+        if !alive(pid) && e.file_type().is_ok_and(|t| t.is_file()) && std::fs::remove_file(e.path()).is_ok() {
+            tracing::warn!(file = %e.path().display(), pid, "removed a temporary file left by an interrupted run");
+            removed.push(e.path());
+        }
+    }
+    removed
+}
+
+/// [`remove_dead_temps`] once per directory and process.
+fn remove_dead_temps_once(dir: &Path) {
+    static DONE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+    let mut done = DONE.lock().unwrap_or_else(|e| e.into_inner());
+    if !done.iter().any(|d| d == dir) {
+        done.push(dir.to_path_buf());
+        drop(done);
+        remove_dead_temps(dir);
+    }
+}
+
+/// Whether process `pid` is alive (Linux: `/proc/PID`; elsewhere assumed alive, so that
+/// nothing of a running process is ever removed).
+pub fn alive(pid: u32) -> bool {
+    pid == std::process::id() || !Path::new("/proc/self").exists() || Path::new("/proc").join(pid.to_string()).exists()
+}
+
 /// Write `bytes` to `path` atomically: a reader sees either the old file or the whole new
 /// one, never a half-written file. Parent directories are created. On any error (a full
 /// disk, say) the temporary file is removed.
+///
+/// Below a locked output directory no component of `path` may be a symbolic link
+/// ([`crate::confine`]). The temporary file is created exclusively (a link or a file
+/// planted under its name is removed, never followed), and the first write into a directory
+/// removes the temporary files that killed processes left there.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    std::fs::create_dir_all(&dir)?;
+    crate::confine::check(path)?;
+    crate::confine::create_dir_all(&dir)?;
     let name = path
         .file_name()
         .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"))?;
+    remove_dead_temps_once(&dir);
     let mut tmp_name = std::ffi::OsString::from(".");
     tmp_name.push(name);
     tmp_name.push(format!(".tmp{}", std::process::id()));
     let tmp = dir.join(tmp_name);
     register_temp(&tmp)?;
     let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
+        let mut f = match std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp) {
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                std::fs::remove_file(&tmp)?;
+                std::fs::OpenOptions::new().write(true).create_new(true).open(&tmp)?
+            }
+            r => r?,
+        };
         f.write_all(bytes)?;
         f.sync_all()?;
         drop(f);
-        std::fs::rename(&tmp, path)
+        crate::confine::file_op();
+        std::fs::rename(&tmp, path)?;
+        crate::confine::file_op();
+        Ok(())
     })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);

@@ -58,6 +58,26 @@ fn header_line(text: &str) -> usize {
 
 /// Parse single-wheel test CSV text; `path` names the file in errors.
 pub fn parse_test_points(text: &str, path: &Path) -> Result<Vec<TestPoint>> {
+    // The fit's work grows with the rows: counted before anything is parsed.
+    let limit = rover_physics::limits::MAX_CALIBRATION_ROWS;
+    let n_rows = text
+        .lines()
+        .filter(|l| {
+            let t = l.trim();
+            !t.is_empty() && !t.starts_with('#')
+        })
+        .count()
+        .saturating_sub(1);
+    if n_rows > limit {
+        return Err(IoError::Data {
+            path: path.to_path_buf(),
+            line: header_line(text),
+            message: format!(
+                "{n_rows} data rows, over the limit of {limit} rows of a calibration (each row is an \
+                 equilibrium solved at every step of the fit; docs/limits.md)"
+            ),
+        });
+    }
     let rows = read_table(text, path, COLUMNS)?;
     let (header, records) = text_columns(text, path)?;
     for (i, h) in header.iter().enumerate() {
@@ -261,6 +281,22 @@ pub fn error_table(r: &rover_design::calibrate::CalibrationReport) -> crate::Tab
 
 #[cfg(test)]
 mod tests {
+    /// 200,000 rows ran past two minutes without a word; past the limit the file is
+    /// refused with its row count before it is parsed.
+    #[test]
+    fn regression_4_calibration_data_over_the_row_limit_are_refused() {
+        let mut text =
+            String::from("radius_m,width_m,grousers,grouser_height_m,load_n,slip,sinkage_m,drawbar_pull_n,torque_nm\n");
+        for _ in 0..=rover_physics::limits::MAX_CALIBRATION_ROWS {
+            text.push_str("0.045,0.06,0,0,48,0.5,0.012,2.08,0.86\n");
+        }
+        let e = parse_test_points(&text, Path::new("big.csv")).unwrap_err().to_string();
+        assert!(e.contains("10001 data rows, over the limit of 10000 rows"), "{e}");
+        let n = text.lines().count();
+        let ok: String = text.lines().take(n - 1).map(|l| format!("{l}\n")).collect();
+        assert_eq!(parse_test_points(&ok, Path::new("ok.csv")).unwrap().len(), 10_000);
+    }
+
     use super::*;
 
     const HEADER: &str = "radius_m,width_m,grousers,grouser_height_m,load_n,slip,sinkage_m,drawbar_pull_n,torque_nm\n";

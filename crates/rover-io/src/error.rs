@@ -77,12 +77,11 @@ pub enum IoError {
 /// Result alias of the I/O crate.
 pub type Result<T> = std::result::Result<T, IoError>;
 
-/// Read a whole text file, naming it in the error.
+/// Read a whole text file (a regular file of at most
+/// [`MAX_TEXT_FILE_BYTES`](rover_physics::limits::MAX_TEXT_FILE_BYTES), [`crate::input`]),
+/// naming it in the error.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| IoError::File {
-        path: path.to_path_buf(),
-        source,
-    })
+    crate::input::read_text(path, rover_physics::limits::MAX_TEXT_FILE_BYTES)
 }
 
 /// Write a file atomically, naming it in the error.

@@ -2,10 +2,12 @@
 
 pub mod atomic;
 pub mod calibration_data;
+pub mod confine;
 pub mod csv_table;
 pub mod dem;
 pub mod error;
 pub mod fit_data;
+pub mod input;
 pub mod moo_files;
 pub mod plot;
 pub mod rover_file;

@@ -27,6 +27,8 @@ pub struct RunDir {
     dir: PathBuf,
     run_id: String,
     removed: Vec<PathBuf>,
+    created: Vec<PathBuf>,
+    lock_created: bool,
     _lock: File,
 }
 
@@ -66,9 +68,54 @@ fn io(path: &Path, source: std::io::Error) -> IoError {
     }
 }
 
-/// Whether process `pid` is alive (Linux: `/proc/PID`; elsewhere assumed dead).
-fn alive(pid: u32) -> bool {
-    pid == std::process::id() || Path::new("/proc").join(pid.to_string()).exists()
+/// `O_NOFOLLOW` on Linux (x86, ARM, RISC-V: the targets of the tool): opening a symbolic
+/// link fails instead of following it.
+#[cfg(target_os = "linux")]
+const O_NOFOLLOW: i32 = 0o400000;
+
+/// The subdirectories the commands write into; a link in their place is refused at once.
+pub const OUTPUT_SUBDIRS: &[&str] = &["plots"];
+
+fn refused(dir: &Path, message: String) -> IoError {
+    IoError::Parse {
+        path: dir.to_path_buf(),
+        message,
+    }
+}
+
+/// Open the lock file without following a link: created exclusively when missing, else the
+/// existing regular file with a single name. Returns the file and whether it was created.
+fn open_lock(dir: &Path, path: &Path) -> Result<(File, bool)> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink()) {
+        return Err(refused(
+            dir,
+            format!("{LOCK_FILE} is a symbolic link: the lock file is never followed; remove it"),
+        ));
+    }
+    let mut opts = OpenOptions::new();
+    opts.read(true).write(true);
+    #[cfg(target_os = "linux")]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        opts.custom_flags(O_NOFOLLOW);
+    }
+    let (f, created) = match opts.clone().create_new(true).open(path) {
+        Ok(f) => (f, true),
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => (opts.open(path).map_err(|e| io(path, e))?, false),
+        Err(e) => return Err(io(path, e)),
+    };
+    let meta = f.metadata().map_err(|e| io(path, e))?;
+    #[cfg(unix)]
+    let links = std::os::unix::fs::MetadataExt::nlink(&meta);
+    #[cfg(not(unix))]
+    let links = 1;
+    if !meta.is_file() || links != 1 {
+        return Err(refused(
+            dir,
+            format!("{LOCK_FILE} is not a plain file of its own (another file type, or a hard link); remove it"),
+        ));
+    }
+    Ok((f, created))
 }
 
 impl RunDir {
@@ -79,20 +126,21 @@ impl RunDir {
 
     /// [`acquire`](Self::acquire) with a given run id.
     pub fn acquire_with_id(dir: &Path, run_id: String) -> Result<RunDir> {
+        // The directories this run creates, removed again when it ends having written nothing.
+        let created: Vec<PathBuf> = dir
+            .ancestors()
+            .filter(|a| !a.as_os_str().is_empty())
+            .take_while(|a| std::fs::symlink_metadata(a).is_err())
+            .map(Path::to_path_buf)
+            .collect();
         std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
         let path = dir.join(LOCK_FILE);
-        let mut f = OpenOptions::new()
-            .read(true)
-            .write(true)
-            .create(true)
-            .truncate(false)
-            .open(&path)
-            .map_err(|e| io(&path, e))?;
+        let (mut f, mut lock_created) = open_lock(dir, &path)?;
         match fs4::fs_std::FileExt::try_lock_exclusive(&f) {
             Ok(true) => {}
             Ok(false) => {
                 let mut holder = String::new();
-                let _ = f.read_to_string(&mut holder);
+                let _ = (&f).take(200).read_to_string(&mut holder);
                 let holder = crate::error::sanitize(holder.trim(), 80);
                 return Err(IoError::Parse {
                     path: dir.to_path_buf(),
@@ -108,19 +156,47 @@ impl RunDir {
             }
             Err(e) => return Err(io(&path, e)),
         }
+        // A run that ended having written nothing removes its lock file: the lock taken may
+        // be on a file just removed, so it must still be the one under the name.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::MetadataExt;
+            let same = |a: &std::fs::Metadata, b: &std::fs::Metadata| a.ino() == b.ino() && a.dev() == b.dev();
+            let held = f.metadata().map_err(|e| io(&path, e))?;
+            if !std::fs::symlink_metadata(&path).is_ok_and(|m| same(&m, &held)) {
+                drop(f);
+                let (g, c) = open_lock(dir, &path)?;
+                if !fs4::fs_std::FileExt::try_lock_exclusive(&g).unwrap_or(false) {
+                    return Err(refused(
+                        dir,
+                        "output directory is in use by another run; wait for it to end or choose another --out".into(),
+                    ));
+                }
+                (f, lock_created) = (g, c);
+            }
+        }
+        for sub in OUTPUT_SUBDIRS {
+            crate::confine::check_below(dir, Path::new(sub)).map_err(|e| refused(dir, e.to_string()))?;
+        }
         // The holder's identity, for the message of a second run.
         let stamp = format!("run {run_id}, pid {}\n", std::process::id());
         let _ = f
             .set_len(0)
             .and_then(|()| f.rewind())
             .and_then(|()| f.write_all(stamp.as_bytes()));
-        let removed = clean_leftovers(dir);
-        Ok(RunDir {
+        crate::confine::register(dir);
+        let mut run = RunDir {
             dir: dir.to_path_buf(),
             run_id,
-            removed,
+            removed: Vec::new(),
+            created,
+            lock_created,
             _lock: f,
-        })
+        };
+        // A run killed while it swapped its outputs in is completed first.
+        crate::study::outdir::recover(dir)?;
+        run.removed = clean_leftovers(dir);
+        Ok(run)
     }
 
     /// The run id.
@@ -139,31 +215,53 @@ impl RunDir {
     }
 }
 
-/// Remove the temporary files of dead processes in `dir` and its subdirectories (one
-/// level: `plots/`); returns them. A temporary file of a live process (a command that does
-/// not lock, writing here now) is left alone.
+impl Drop for RunDir {
+    /// Release the directory. A run that wrote nothing (refused before any work) leaves no
+    /// lock file it created and no directory it created.
+    fn drop(&mut self) {
+        crate::confine::unregister(&self.dir);
+        let only_lock = std::fs::read_dir(&self.dir).is_ok_and(|rd| {
+            rd.filter_map(|e| e.ok())
+                .all(|e| e.file_name() == std::ffi::OsStr::new(LOCK_FILE))
+        });
+        if !(only_lock && self.lock_created) {
+            return;
+        }
+        let _ = std::fs::remove_file(self.dir.join(LOCK_FILE));
+        for d in &self.created {
+            if std::fs::remove_dir(d).is_err() {
+                break;
+            }
+        }
+    }
+}
+
+/// Remove the temporary files and staging folders (`.NAME.tmpPID`) of dead processes in
+/// `dir` and its subdirectories (one level: `plots/`, never through a link); returns them.
+/// A temporary file of a live process (a command that does not lock, writing here now) is
+/// left alone.
 fn clean_leftovers(dir: &Path) -> Vec<PathBuf> {
     let mut removed = Vec::new();
     let mut dirs = vec![dir.to_path_buf()];
     if let Ok(rd) = std::fs::read_dir(dir) {
-        dirs.extend(
-            rd.filter_map(|e| e.ok())
-                .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
-                .map(|e| e.path()),
-        );
-    }
-    for d in dirs {
-        let Ok(rd) = std::fs::read_dir(&d) else { continue };
         for e in rd.filter_map(|e| e.ok()) {
-            let name = e.file_name();
-            let Some(pid) = name.to_str().and_then(crate::atomic::temp_owner) else {
+            if !e.file_type().is_ok_and(|t| t.is_dir()) {
                 continue;
-            };
-            if !alive(pid) && e.file_type().is_ok_and(|t| t.is_file()) && std::fs::remove_file(e.path()).is_ok() {
-                tracing::warn!(file = %e.path().display(), pid, "removed a temporary file left by an interrupted run");
-                removed.push(e.path());
+            }
+            match e.file_name().to_str().and_then(crate::atomic::temp_owner) {
+                Some(pid) if !crate::atomic::alive(pid) => {
+                    if std::fs::remove_dir_all(e.path()).is_ok() {
+                        tracing::warn!(folder = %e.path().display(), pid, "removed the staging folder of an interrupted run");
+                        removed.push(e.path());
+                    }
+                }
+                Some(_) => {}
+                None => dirs.push(e.path()),
             }
         }
+    }
+    for d in dirs {
+        removed.extend(crate::atomic::remove_dead_temps(&d));
     }
     removed
 }
@@ -191,6 +289,27 @@ mod tests {
         let again = RunDir::acquire_with_id(&d, "third".into()).unwrap();
         assert_eq!(again.run_id(), "third");
         drop(again);
+        // The runs wrote nothing: the directory they created is gone with its lock file.
+        assert!(!d.exists());
+    }
+
+    /// A lock file that is a link to a file elsewhere was truncated and overwritten.
+    #[cfg(unix)]
+    #[test]
+    fn regression_2_a_symlinked_or_hard_linked_lock_file_is_refused_untouched() {
+        let d = dir("locklink");
+        std::fs::create_dir_all(&d).unwrap();
+        let victim = std::env::temp_dir().join(format!("rover-io-run-victim-{}", std::process::id()));
+        std::fs::write(&victim, "keep").unwrap();
+        std::os::unix::fs::symlink(&victim, d.join(LOCK_FILE)).unwrap();
+        let e = RunDir::acquire(&d).unwrap_err().to_string();
+        assert!(e.contains("is a symbolic link") && !e.contains('\n'), "{e}");
+        std::fs::remove_file(d.join(LOCK_FILE)).unwrap();
+        std::fs::hard_link(&victim, d.join(LOCK_FILE)).unwrap();
+        let e = RunDir::acquire(&d).unwrap_err().to_string();
+        assert!(e.contains("hard link"), "{e}");
+        assert_eq!(std::fs::read_to_string(&victim).unwrap(), "keep");
+        std::fs::remove_file(&victim).unwrap();
         std::fs::remove_dir_all(&d).unwrap();
     }
 

@@ -78,6 +78,74 @@ pub const MAX_ROVER_LENGTH_M: f64 = 20.0;
 /// Largest rover or wheel mass \[kg\]: 10⁵ kg.
 pub const MAX_ROVER_MASS_KG: f64 = 1e5;
 
+/// Largest text input file \[bytes\]: 64 MiB. Every study, soil, wheel, rover and scenario
+/// file, CSV table (calibration and soil test data, NSGA-II runs), checkpoint and manifest is
+/// read through one reader that stops here: the largest of them the tool writes (a checkpoint
+/// of a 10⁴ population) is a few megabytes, and a device, a FIFO or a runaway file never
+/// fills the memory.
+pub const MAX_TEXT_FILE_BYTES: u64 = 64 << 20;
+
+/// Largest DEM file \[bytes\]: 1 GiB, the file of a map at the budget of
+/// [`MAX_DEM_CELLS`] in 32-bit samples several times over.
+pub const MAX_DEM_FILE_BYTES: u64 = 1 << 30;
+
+/// Bytes a height map needs per cell: its height (one `f64`) and the bicubic patch of the
+/// cell (16 `f64` coefficients) the terrain queries may cache.
+pub const DEM_BYTES_PER_CELL: f64 = 8.0 * 17.0;
+
+/// Budget of cells of one height map: 3·10⁷ (a 5500 × 5500 map), 4.08·10⁹ bytes at
+/// [`DEM_BYTES_PER_CELL`], half the memory of a small workstation; a header claiming more
+/// cells is refused before anything is allocated.
+pub const MAX_DEM_CELLS: f64 = 3e7;
+
+/// Most rows of a calibration data file: 10⁴. Each row is one equilibrium solved at every
+/// step of the fit (about 0.6 ms a row): 10⁴ rows take seconds, 2·10⁵ ran past minutes.
+pub const MAX_CALIBRATION_ROWS: usize = 10_000;
+
+/// Bytes one simulator time-series row holds in memory (a six-wheeled rover: the body and
+/// per-wheel states), for the budget message of [`MAX_SIM_ROWS`].
+pub const SIM_ROW_BYTES: f64 = 1000.0;
+
+/// Budget of points of one Python batch call (the broadcast shape of its arrays): 10⁷,
+/// about 1 GB of inputs and outputs at a dozen `f64` per point; larger batches are split by
+/// the caller.
+pub const MAX_BATCH_POINTS: f64 = 1e7;
+
+/// Bytes a batch point needs (inputs and outputs, a dozen `f64`), for the budget message of
+/// [`MAX_BATCH_POINTS`].
+pub const BATCH_POINT_BYTES: f64 = 96.0;
+
+/// Check a memory budget before allocating: `count` items of `bytes_per_item` must not
+/// exceed `limit` items. The message gives the count, the bytes it would need and the limit.
+pub fn within_memory_budget(field: &str, what: &str, count: f64, bytes_per_item: f64, limit: f64) -> Result<()> {
+    if count <= limit {
+        Ok(())
+    } else {
+        Err(PhysicsError::Inconsistent {
+            field: field.to_string(),
+            reason: format!(
+                "{what} = {} would need {} bytes, over the budget of {} ({} bytes; docs/limits.md)",
+                short_num(count),
+                short_num(count * bytes_per_item),
+                short_num(limit),
+                short_num(limit * bytes_per_item),
+            ),
+        })
+    }
+}
+
+/// Check the cells of a height map against [`MAX_DEM_CELLS`] before it is allocated.
+pub fn check_dem_cells(nx: usize, ny: usize) -> Result<()> {
+    let cells = nx as f64 * ny as f64;
+    within_memory_budget(
+        "grid",
+        &format!("{nx} × {ny} cells"),
+        cells,
+        DEM_BYTES_PER_CELL,
+        MAX_DEM_CELLS,
+    )
+}
+
 /// The limits and budget of `rover-mdo sim`, for its `--help`.
 pub const SIM_HELP: &str = "Limits (docs/limits.md): duration_s ≤ 1.5e6 s, dt_s ≥ 1e-5 s; \
 budget of a run: 2e7 time steps (duration_s / dt_s) and 1e6 time-series rows \
@@ -142,10 +210,11 @@ pub fn check_sim_timing(prefix: &str, duration_s: f64, dt_s: f64, output_every_s
         MAX_SIM_STEPS,
     )?;
     if output_every_s.is_finite() && output_every_s > 0.0 {
-        within_budget(
+        within_memory_budget(
             &format!("{prefix}output_every_s"),
             "output rows duration_s / output_every_s",
             (duration_s / output_every_s).ceil(),
+            SIM_ROW_BYTES,
             MAX_SIM_ROWS,
         )?;
     }
@@ -206,6 +275,19 @@ mod tests {
         }
     }
 
+    /// A DEM header claiming more cells than memory holds is refused with the count, the
+    /// bytes and the budget.
+    #[test]
+    fn regression_5_a_map_larger_than_memory_is_refused_before_allocation() {
+        let e = check_dem_cells(1 << 20, 1 << 20).unwrap_err().to_string();
+        assert!(
+            e.contains("1048576 × 1048576 cells") && e.contains("bytes") && e.contains("budget"),
+            "{e}"
+        );
+        assert!(!e.contains('\n'));
+        check_dem_cells(2000, 2000).unwrap();
+    }
+
     /// Issue B and C: `sim --duration-s 1e300`, `--duration-s 1e9` (192 GB of rows) and
     /// `--dt-s 1e-300` (never ends) are refused before the run.
     #[test]
@@ -222,6 +304,8 @@ mod tests {
         }
         let e = check_sim_timing("", 1e6, 0.01, 0.01).unwrap_err().to_string();
         assert!(e.contains("budget") && e.contains("1e8"), "{e}");
+        let e = check_sim_timing("", 1e6, 0.2, 0.2).unwrap_err().to_string();
+        assert!(e.contains("5e6") && e.contains("5e9 bytes") && e.contains("1e6"), "{e}");
         check_sim_timing("", 600.0, 0.01, 1.0).unwrap();
         check_sim_timing("", MAX_SIM_DURATION_S, 0.1, 10.0).unwrap();
     }

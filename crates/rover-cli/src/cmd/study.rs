@@ -263,7 +263,7 @@ pub fn run_study(study: &LoadedStudy, stages: Stages, a: &StudyArgs) -> Result<S
     // Never two runs' outputs in one directory: refuse (or, with --replace, clear) the
     // outputs of a run this one would not rewrite, before any work.
     for p in rover_io::study::outdir::prepare(out, stages.command(), a.replace)? {
-        tracing::info!(removed = %p.display(), "--replace: removed the previous run's output");
+        tracing::info!(replaced = %p.display(), "--replace: the previous run's output goes when this run's is swapped in");
     }
     let stamp = fingerprint::stamp(spec, &run_id);
     let pool = super::pool(a.threads)?;

@@ -127,6 +127,7 @@ pub fn parse_esri_ascii(text: &str, path: &Path) -> Result<HeightMap> {
         Ok(v as usize)
     };
     let (ncols, nrows) = (count("ncols")?, count("nrows")?);
+    super::check_cells(path, ncols, nrows)?;
     let (dx, dy) = match (get("cellsize"), get("dx"), get("dy")) {
         (Some((c, _)), None, None) => (c, c),
         (None, Some((dx, _)), Some((dy, _))) => (dx, dy),

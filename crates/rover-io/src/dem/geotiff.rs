@@ -121,6 +121,7 @@ pub fn decode_geotiff(bytes: &[u8], path: &Path) -> Result<HeightMap> {
     let tiff_err = |what: &str, e: tiff::TiffError| bad(path, format!("{what}: {e}"));
     let mut dec = Decoder::new(Cursor::new(bytes)).map_err(|e| tiff_err("not a readable TIFF file", e))?;
     let (w, h) = dec.dimensions().map_err(|e| tiff_err("image size", e))?;
+    super::check_cells(path, w as usize, h as usize)?;
     match dec.colortype().map_err(|e| tiff_err("sample format", e))? {
         tiff::ColorType::Gray(_) => {}
         other => return Err(bad(path, format!("a DEM needs one band per pixel, found {other:?}"))),

@@ -67,9 +67,15 @@ fn bad(path: &Path, message: impl Into<String>) -> IoError {
     }
 }
 
-/// Read a whole binary file, naming it in the error.
+/// Read a whole DEM file (a regular file of at most
+/// [`MAX_DEM_FILE_BYTES`](rover_physics::limits::MAX_DEM_FILE_BYTES)), naming it in the error.
 fn read_bytes(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|source| IoError::File {
+    crate::input::read_bytes(path, rover_physics::limits::MAX_DEM_FILE_BYTES)
+}
+
+/// Refuse a map of `ncols × nrows` cells over the memory budget, before it is allocated.
+fn check_cells(path: &Path, ncols: usize, nrows: usize) -> Result<()> {
+    rover_physics::limits::check_dem_cells(ncols, nrows).map_err(|source| IoError::Invalid {
         path: path.to_path_buf(),
         source,
     })

@@ -238,26 +238,41 @@ fn pointer(label: &Label, label_path: &Path, image: Option<&Path>) -> Result<(Op
         }
     };
     let dir = label_path.parent().unwrap_or(Path::new(""));
-    let file = |name: &str| -> PathBuf {
+    let file = |name: &str| -> Result<PathBuf> {
         if let Some(img) = image {
-            return img.to_path_buf();
+            return Ok(img.to_path_buf());
+        }
+        // A pointer names a file in the label's folder: no folder, no `..`, no absolute path.
+        let plain = !name.is_empty()
+            && name != "."
+            && name != ".."
+            && !name.contains(['/', '\\', '\0'])
+            && !(name.len() >= 2 && name.as_bytes()[1] == b':');
+        if !plain {
+            return Err(bad(
+                label_path,
+                format!(
+                    "^IMAGE names `{}`: a pointer must name a file in the label's folder",
+                    crate::error::sanitize(name, crate::error::MAX_ECHOED_CHARS)
+                ),
+            ));
         }
         // PDS file names are upper case; a copy may have been lower-cased.
         let candidates = [name.to_string(), name.to_ascii_lowercase(), name.to_ascii_uppercase()];
-        candidates
+        Ok(candidates
             .iter()
             .map(|n| dir.join(n))
             .find(|p| p.is_file())
-            .unwrap_or_else(|| dir.join(name))
+            .unwrap_or_else(|| dir.join(name)))
     };
     let v = v.trim();
     if let Some(inner) = v.strip_prefix('(').and_then(|s| s.strip_suffix(')')) {
         let (name, off) = inner
             .split_once(',')
             .ok_or_else(|| bad(label_path, format!("^IMAGE = `{v}` is not (\"FILE\", offset)")))?;
-        Ok((Some(file(name.trim().trim_matches('"'))), offset(off.trim())?))
+        Ok((Some(file(name.trim().trim_matches('"'))?), offset(off.trim())?))
     } else if v.starts_with('"') {
-        Ok((Some(file(v.trim_matches('"'))), 0))
+        Ok((Some(file(v.trim_matches('"'))?), 0))
     } else {
         Ok((None, offset(v)?))
     }
@@ -265,6 +280,10 @@ fn pointer(label: &Label, label_path: &Path, image: Option<&Path>) -> Result<(Op
 
 fn read_with_label(label: &Label, label_path: &Path, image: Option<&Path>) -> Result<HeightMap> {
     let (file, _) = pointer(label, label_path, image)?;
+    // The map's memory, before the image is read.
+    let lines = count(label, "IMAGE.LINES", None, label_path)?;
+    let samples = count(label, "IMAGE.LINE_SAMPLES", None, label_path)?;
+    super::check_cells(label_path, samples, lines)?;
     match file {
         Some(f) => {
             let bytes = read_bytes(&f)?;
@@ -330,6 +349,7 @@ fn decode(label: &Label, label_path: &Path, data_path: &Path, bytes: &[u8]) -> R
     let (_, start) = pointer(label, lp, Some(data_path))?;
     let lines = count(label, "IMAGE.LINES", None, lp)?;
     let samples = count(label, "IMAGE.LINE_SAMPLES", None, lp)?;
+    super::check_cells(lp, samples, lines)?;
     if lines < 2 || samples < 2 {
         return Err(bad(
             lp,

@@ -1376,10 +1376,13 @@ fn strip_xml_header(svg: &str) -> &str {
 
 /// Write every output into `dir`: the CSVs, `population.csv` (the `nsga-front-csv/1` format of docs/nsga2.md),
 /// `summary.json`, the figures as SVG under `plots/`, and `report.html`. Returns the files
-/// written.
+/// written. They replace the previous run's as a whole: written into a staging folder
+/// inside `dir` and swapped in ([`super::outdir::Staging`]).
 pub fn write_outputs(dir: &Path, o: &StudyOutputs, optimization_wall_s: f64) -> Result<Vec<PathBuf>> {
+    let staging = super::outdir::Staging::begin(dir)?;
+    let dir = staging.path();
     let mut written = Vec::new();
-    std::fs::create_dir_all(dir.join("plots")).map_err(|source| crate::IoError::File {
+    crate::confine::create_dir_all(&dir.join("plots")).map_err(|source| crate::IoError::File {
         path: dir.join("plots"),
         source,
     })?;
@@ -1409,9 +1412,7 @@ pub fn write_outputs(dir: &Path, o: &StudyOutputs, optimization_wall_s: f64) -> 
     let p = dir.join("report.html");
     write_file(&p, report_html(o)?.as_bytes())?;
     written.push(p);
-    let m = super::outdir::finish(dir, o.command, &o.run_id, &written)?;
-    written.push(m);
-    Ok(written)
+    staging.commit(o.command, &o.run_id, &written)
 }
 
 /// Which run each quantity of the optimization comes from.

@@ -55,6 +55,8 @@ impl GridSpec {
                 });
             }
         }
+        // The map's memory, checked before any caller allocates its heights.
+        crate::limits::check_dem_cells(nx, ny)?;
         let spec = Self {
             x0_m,
             y0_m,
