@@ -35,7 +35,7 @@ fn shape_text(s: &[usize]) -> String {
 pub fn broadcast(args: &[(&str, &Bound<'_, PyAny>)]) -> PyResult<Broadcast> {
     let mut arrays = Vec::with_capacity(args.len());
     for (name, obj) in args {
-        let obj = aligned(obj)?;
+        let obj = aligned_named(obj, name)?;
         let a: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
             .extract()
             .map_err(|e| errors::value(format!("{name}: not an array of numbers ({e})")))?;
@@ -71,6 +71,8 @@ pub fn broadcast(args: &[(&str, &Bound<'_, PyAny>)]) -> PyResult<Broadcast> {
             }
         }
     }
+    // The budget, before the columns (or the outputs) are allocated.
+    check_batch(&shape, &arrays.iter().map(|(n, _)| *n).collect::<Vec<_>>().join(" × "))?;
     let mut columns = Vec::with_capacity(arrays.len());
     for (name, a) in &arrays {
         let v = a.as_array();
@@ -83,6 +85,64 @@ pub fn broadcast(args: &[(&str, &Bound<'_, PyAny>)]) -> PyResult<Broadcast> {
         });
     }
     Ok(Broadcast { shape, columns })
+}
+
+/// Refuse a batch of `shape` over the budget of points
+/// ([`MAX_BATCH_POINTS`](rover_physics::limits::MAX_BATCH_POINTS)) with a `MemoryError`
+/// giving the count, the bytes and the limit, before anything is allocated.
+pub fn check_batch(shape: &[usize], what: &str) -> PyResult<()> {
+    use rover_physics::limits::{BATCH_POINT_BYTES, MAX_BATCH_POINTS};
+    let points: f64 = shape.iter().map(|&d| d as f64).product();
+    rover_physics::limits::within_memory_budget(
+        what,
+        &format!("points of the batch of shape {}", shape_text(shape)),
+        points,
+        BATCH_POINT_BYTES,
+        MAX_BATCH_POINTS,
+    )
+    .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))
+}
+
+/// Refuse, with a `TypeError`, what would be cast to float64 silently and wrongly: complex
+/// numbers (the imaginary part dropped), dates and durations, Python objects and masked
+/// arrays (the mask dropped).
+fn check_kind(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<()> {
+    let py = obj.py();
+    let np = py.import("numpy")?;
+    let type_error = |what: &str| {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "{name}: {what} cannot be taken as real numbers; give float or integer values"
+        ))
+    };
+    if obj.is_instance(&np.getattr("ma")?.getattr("MaskedArray")?)? {
+        return Err(type_error("a masked array (its mask would be dropped)"));
+    }
+    let dtype = if obj.hasattr("dtype")? {
+        obj.getattr("dtype")?
+    } else if obj.is_instance_of::<pyo3::types::PyComplex>() {
+        return Err(type_error("a complex number"));
+    } else {
+        // A list or a scalar: the type numpy would give it, without converting to float.
+        match np.call_method1("asarray", (obj,)) {
+            Ok(a) => a.getattr("dtype")?,
+            Err(_) => return Ok(()),
+        }
+    };
+    match dtype.getattr("kind")?.extract::<String>()?.as_str() {
+        "c" => Err(type_error("complex numbers")),
+        "M" => Err(type_error("dates (datetime64)")),
+        "m" => Err(type_error("durations (timedelta64)")),
+        "O" => Err(type_error("Python objects (dtype object)")),
+        "U" | "S" => Err(type_error("strings")),
+        "V" => Err(type_error("structured records")),
+        _ => Ok(()),
+    }
+}
+
+/// [`aligned`], after refusing the kinds of [`check_kind`]; `name` names the argument.
+pub fn aligned_named<'py>(obj: &Bound<'py, PyAny>, name: &str) -> PyResult<Bound<'py, PyAny>> {
+    check_kind(obj, name)?;
+    aligned(obj)
 }
 
 /// `obj` as a float64 array that is aligned (and C-contiguous): an array that arrives from a
@@ -117,8 +177,14 @@ pub fn labels<'py>(py: Python<'py>, shape: &[usize], names: &[&str], codes: Vec<
 /// The rayon pool of `threads` workers (one per core when `None`), built once per count.
 pub fn pool(threads: Option<usize>) -> PyResult<Arc<rayon::ThreadPool>> {
     static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let max = rover_physics::limits::max_threads();
     let n = match threads {
-        Some(0) => return Err(errors::value("threads must be at least 1")),
+        Some(n) if n == 0 || n > max => {
+            return Err(errors::value(format!(
+                "threads = {n} is out of range: valid range is [1, {max}] ({} per core; results do not depend on it)",
+                rover_physics::limits::MAX_THREADS_PER_CORE
+            )));
+        }
         Some(n) => n,
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };

@@ -84,3 +84,60 @@ pub fn io(e: IoError) -> PyErr {
 pub fn value(msg: impl Into<String>) -> PyErr {
     PyValueError::new_err(msg.into())
 }
+
+/// Check that a dict given for a file (a study) holds only what the file could: string
+/// keys, and strings, booleans, integers, finite floats, lists and dicts of them. The error
+/// names the key path (`optimization.pop_size`, `states[1].slope_deg`): a `ValueError` for a
+/// NaN or an infinity, a `TypeError` for another type.
+pub fn check_plain_data(obj: &Bound<'_, PyAny>, path: &str) -> PyResult<()> {
+    use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+    let at = |p: &str| {
+        if p.is_empty() {
+            "the dict".to_string()
+        } else {
+            p.to_string()
+        }
+    };
+    if let Ok(d) = obj.cast::<PyDict>() {
+        for (k, v) in d.iter() {
+            let key = k.extract::<String>().map_err(|_| {
+                pyo3::exceptions::PyTypeError::new_err(format!(
+                    "{}: a key must be a string, not {}",
+                    at(path),
+                    type_name(&k)
+                ))
+            })?;
+            let sub = if path.is_empty() { key } else { format!("{path}.{key}") };
+            check_plain_data(&v, &sub)?;
+        }
+        return Ok(());
+    }
+    if obj.is_instance_of::<PyList>() || obj.is_instance_of::<PyTuple>() {
+        for (i, v) in obj.try_iter()?.enumerate() {
+            check_plain_data(&v?, &format!("{path}[{i}]"))?;
+        }
+        return Ok(());
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        let v: f64 = obj.extract()?;
+        if !v.is_finite() {
+            return Err(value(format!("{}: {v} is not a finite number", at(path))));
+        }
+        return Ok(());
+    }
+    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyInt>() || obj.is_instance_of::<PyString>() {
+        return Ok(());
+    }
+    Err(pyo3::exceptions::PyTypeError::new_err(format!(
+        "{}: a {} cannot be written in a study file; give a string, a number, a boolean, a list or a dict",
+        at(path),
+        type_name(obj)
+    )))
+}
+
+fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "value".into())
+}

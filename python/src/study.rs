@@ -124,7 +124,7 @@ impl Study {
 
     /// The designs of an (n, 2) array of (r, b) [m].
     fn designs(&self, x: &Bound<'_, PyAny>) -> PyResult<Vec<Vec<f64>>> {
-        let arr = batch::aligned(x)?;
+        let arr = batch::aligned_named(x, "x")?;
         let arr = if arr.getattr("ndim")?.extract::<usize>()? == 1 {
             arr.call_method1("reshape", ((1i64, -1i64),))?
         } else {
@@ -187,7 +187,7 @@ fn evaluations_in<'py>(
     n_constr: usize,
 ) -> PyResult<Vec<Evaluation>> {
     let take = |obj: &Bound<'py, PyAny>, name: &str, cols: usize| -> PyResult<Vec<Vec<f64>>> {
-        let a = batch::aligned(obj)?;
+        let a = batch::aligned_named(obj, name)?;
         let a = a.call_method1("reshape", ((n as i64, cols as i64),)).map_err(|_| {
             errors::value(format!(
                 "{name}: expected {n} rows of {cols} values, got shape {}",
@@ -195,6 +195,12 @@ fn evaluations_in<'py>(
             ))
         })?;
         let a: PyReadonlyArray2<'_, f64> = a.extract()?;
+        if let Some(((i, j), v)) = a.as_array().indexed_iter().find(|(_, v)| !v.is_finite()) {
+            return Err(errors::value(format!(
+                "{name}[{i}, {j}] = {v}: every value must be finite (give a failed design a large \
+                 finite objective or a constraint violation)"
+            )));
+        }
         Ok(a.as_array().rows().into_iter().map(|r| r.to_vec()).collect())
     };
     let fs = take(f, "F", n_obj)?;
@@ -336,6 +342,7 @@ impl Study {
                 quick,
             },
             Some(obj) if obj.is_instance_of::<PyDict>() => {
+                crate::errors::check_plain_data(obj, "")?;
                 let text = py.import("json")?.call_method1("dumps", (obj,))?.extract::<String>()?;
                 let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| errors::value(e.to_string()))?;
                 let t = toml::Value::try_from(v).map_err(|e| errors::value(format!("study dict: {e}")))?;
