@@ -49,6 +49,17 @@ fn kind(t: std::fs::FileType) -> &'static str {
     }
 }
 
+/// Refuse what is not a regular file, naming what it is.
+fn regular(path: &Path, meta: &std::fs::Metadata) -> Result<()> {
+    if meta.is_file() {
+        return Ok(());
+    }
+    Err(refuse(
+        path,
+        format!("is {}, not a regular file: give the path of a file", kind(meta.file_type())),
+    ))
+}
+
 /// Read the whole of `path`, a regular file of at most `limit` bytes.
 pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>> {
     let io = |source| IoError::File {
@@ -58,15 +69,7 @@ pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>> {
     // The type first (following links: an input may be a link to a data set), so that a
     // FIFO is never opened at all where the platform cannot open it without blocking.
     let meta = std::fs::metadata(path).map_err(io)?;
-    if !meta.is_file() {
-        return Err(refuse(
-            path,
-            format!(
-                "is {}, not a regular file: give the path of a file",
-                kind(meta.file_type())
-            ),
-        ));
-    }
+    regular(path, &meta)?;
     let mut opts = std::fs::OpenOptions::new();
     opts.read(true);
     #[cfg(target_os = "linux")]
@@ -77,15 +80,7 @@ pub fn read_bytes(path: &Path, limit: u64) -> Result<Vec<u8>> {
     let f = opts.open(path).map_err(io)?;
     // Again on the open file: the path may have been replaced in between.
     let meta = f.metadata().map_err(io)?;
-    if !meta.is_file() {
-        return Err(refuse(
-            path,
-            format!(
-                "is {}, not a regular file: give the path of a file",
-                kind(meta.file_type())
-            ),
-        ));
-    }
+    regular(path, &meta)?;
     let too_large = |size: u64| {
         refuse(
             path,
