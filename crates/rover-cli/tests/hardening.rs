@@ -201,7 +201,9 @@ fn regression_e_a_second_run_on_one_output_directory_is_refused() {
         "in use by another run",
     );
     drop(holder);
-    // A leftover of a killed run (its process long gone) is removed by the next run.
+    // A leftover of a killed run (its process long gone) is removed by the next run. (The
+    // holder wrote nothing, so it removed the directory it created.)
+    std::fs::create_dir_all(&out).unwrap();
     let leftover = out.join(".summary.json.tmp4194999");
     std::fs::write(&leftover, b"partial").unwrap();
     let (code, err) = run_bounded(

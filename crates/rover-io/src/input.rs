@@ -56,7 +56,10 @@ fn regular(path: &Path, meta: &std::fs::Metadata) -> Result<()> {
     }
     Err(refuse(
         path,
-        format!("is {}, not a regular file: give the path of a file", kind(meta.file_type())),
+        format!(
+            "is {}, not a regular file: give the path of a file",
+            kind(meta.file_type())
+        ),
     ))
 }
 
