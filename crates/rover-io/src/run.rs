@@ -68,9 +68,12 @@ fn io(path: &Path, source: std::io::Error) -> IoError {
     }
 }
 
-/// `O_NOFOLLOW` on Linux (x86, ARM, RISC-V: the targets of the tool): opening a symbolic
-/// link fails instead of following it.
-#[cfg(target_os = "linux")]
+/// `O_NOFOLLOW` on Linux: opening a symbolic link fails instead of following it (0o400000
+/// on x86 and RISC-V, 0o100000 on ARM; the check of the path before the open covers the
+/// rest).
+#[cfg(all(target_os = "linux", any(target_arch = "arm", target_arch = "aarch64")))]
+const O_NOFOLLOW: i32 = 0o100000;
+#[cfg(all(target_os = "linux", not(any(target_arch = "arm", target_arch = "aarch64"))))]
 const O_NOFOLLOW: i32 = 0o400000;
 
 /// The subdirectories the commands write into; a link in their place is refused at once.
