@@ -251,7 +251,7 @@ pub fn run_study(
     let run_dir = RunDir::acquire(&out)?;
     let run_id = run_dir.run_id().to_string();
     for p in outdir::prepare(&out, options.stages.into(), options.replace)? {
-        tracing::info!(removed = %p.display(), "--replace: removed the previous run's output");
+        tracing::info!(replaced = %p.display(), "--replace: the previous run's output goes when this run's is swapped in");
     }
     let stamp = fingerprint::stamp(spec, &run_id);
     let checkpoint = out.join(CHECKPOINT);

@@ -38,10 +38,13 @@ fn dedup(it: impl Iterator<Item = String>) -> Vec<String> {
 
 /// Write every output into `dir`: the CSVs, `population.csv` (the `nsga-front-csv/1` format of docs/nsga2.md),
 /// `summary.json`, the figures as SVG under `plots/`, and `report.html`. Returns the files
-/// written.
+/// written. They replace the previous run's as a whole: written into a staging folder
+/// inside `dir` and swapped in ([`super::outdir::Staging`]).
 pub fn write_outputs(dir: &Path, o: &StudyOutputs) -> Result<Vec<PathBuf>> {
+    let staging = super::outdir::Staging::begin(dir)?;
+    let dir = staging.path();
     let mut written = Vec::new();
-    std::fs::create_dir_all(dir.join("plots")).map_err(|source| crate::IoError::File {
+    crate::confine::create_dir_all(&dir.join("plots")).map_err(|source| crate::IoError::File {
         path: dir.join("plots"),
         source,
     })?;
@@ -73,7 +76,5 @@ pub fn write_outputs(dir: &Path, o: &StudyOutputs) -> Result<Vec<PathBuf>> {
     let p = dir.join("report.html");
     write_file(&p, report_html(o)?.as_bytes())?;
     written.push(p);
-    let m = super::outdir::finish(dir, command(o), &o.run_id, &written)?;
-    written.push(m);
-    Ok(written)
+    staging.commit(command(o), &o.run_id, &written)
 }
