@@ -44,20 +44,25 @@ fn wheel_json_has_the_documented_keys() {
     assert!(v["sinkage_m"].as_f64().unwrap() > 0.0);
 }
 
-#[test]
-fn regression_a_radius_in_millimetres_is_warned_about() {
-    // `--wheel-radius-m 60` meant 60 mm: computed, with one warning line naming the flag.
-    let o = run(&[
+/// `wheel` at 48 N and slip 0.5 on a wheel of the given radius and width (as typed).
+fn wheel_of(radius: &'static str, width: &'static str) -> Vec<&'static str> {
+    vec![
         "wheel",
         "--wheel-radius-m",
-        "60",
+        radius,
         "--wheel-width-m",
-        "0.10",
+        width,
         "--load-n",
         "48",
         "--slip",
         "0.5",
-    ]);
+    ]
+}
+
+#[test]
+fn regression_a_radius_in_millimetres_is_warned_about() {
+    // `--wheel-radius-m 60` meant 60 mm: computed, with one warning line naming the flag.
+    let o = run(&wheel_of("60", "0.10"));
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
     assert_eq!(e.trim_end().lines().count(), 1, "{e}");
@@ -66,9 +71,7 @@ fn regression_a_radius_in_millimetres_is_warned_about() {
         "{e}"
     );
     // A plausible wheel says nothing.
-    let mut args = BASE.to_vec();
-    args.extend(["--slip", "0.5"]);
-    let o = run(&args);
+    let o = run(&wheel_of("0.06", "0.10"));
     assert!(o.status.success() && stderr(&o).is_empty(), "{}", stderr(&o));
 }
 
@@ -76,19 +79,9 @@ fn regression_a_radius_in_millimetres_is_warned_about() {
 fn regression_a_60_m_by_100_m_wheel_converges() {
     // Both lengths in millimetres for metres: the solve stopped with "did not converge in 2
     // iterations"; it converges, with a warning for each length.
-    let o = run(&[
-        "wheel",
-        "--wheel-radius-m",
-        "60",
-        "--wheel-width-m",
-        "100",
-        "--load-n",
-        "48",
-        "--slip",
-        "0.5",
-        "--format",
-        "json",
-    ]);
+    let mut args = wheel_of("60", "100");
+    args.extend(["--format", "json"]);
+    let o = run(&args);
     assert!(o.status.success(), "{}", stderr(&o));
     let e = stderr(&o);
     assert_eq!(e.lines().filter(|l| l.starts_with("warning: ")).count(), 2, "{e}");

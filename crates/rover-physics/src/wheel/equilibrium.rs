@@ -262,18 +262,23 @@ mod tests {
     use crate::soil::preset;
     use crate::wheel::{ContactParams, WheelGeometry, WheelTerrain};
 
+    /// A smooth wheel of radius r and width b \[m\] on KLS-1 under Earth's gravity.
+    fn smooth_on_kls1(r: f64, b: f64) -> WheelTerrain {
+        WheelTerrain::new(
+            WheelGeometry::smooth(r, b).unwrap(),
+            preset("kls1").unwrap(),
+            ContactParams::default(),
+            9.81,
+        )
+        .unwrap()
+    }
+
     #[test]
     fn regression_a_60_m_wheel_converges() {
         // A radius and width given in millimetres for metres (60, 100): the sinkage of
         // 10⁻⁷ m made cos θ − cos θf cancel to eight digits, Fz noisy at 10⁻⁷ W, and the
         // solve stopped after two evaluations ("did not converge in 2 iterations").
-        let m = WheelTerrain::new(
-            WheelGeometry::smooth(60.0, 100.0).unwrap(),
-            preset("kls1").unwrap(),
-            ContactParams::default(),
-            9.81,
-        )
-        .unwrap();
+        let m = smooth_on_kls1(60.0, 100.0);
         for (load, slip) in [(48.0, 0.5), (48.0, 0.1), (1.0, 0.0), (10.0, -0.5), (1e6, 0.3)] {
             let e = m.equilibrium(load, slip, 0.0, None).unwrap();
             assert!(
@@ -286,13 +291,7 @@ mod tests {
 
     #[test]
     fn an_unconverged_solve_reports_its_evaluations_and_best_residual() {
-        let m = WheelTerrain::new(
-            WheelGeometry::smooth(0.06, 0.10).unwrap(),
-            preset("kls1").unwrap(),
-            ContactParams::default(),
-            9.81,
-        )
-        .unwrap();
+        let m = smooth_on_kls1(0.06, 0.10);
         // A cold start from twice the equilibrium sinkage: two evaluations are too few.
         let h = m.equilibrium(48.0, 0.5, 0.0, None).unwrap().forces.sinkage_m;
         let far = m.forces(2.0 * h, 0.5, 0.0).fz_n;

@@ -261,6 +261,24 @@ struct Sums {
     dfz: f64,
 }
 
+impl Sums {
+    /// The forces and moments of the sums into `out`, with the prefactors rs b and rs² b and
+    /// the signs of the wheel frame (see [`WheelTerrain::forces`]); the lateral ones only
+    /// with a slip angle (`lateral`, of sign `tan_beta`).
+    fn scale_into(&self, out: &mut WheelForces, rs: f64, b: f64, lateral: bool, tan_beta: f64) {
+        let rb = rs * b;
+        let rrb = rs * rb;
+        out.fx_n = rb * self.fx;
+        out.fz_n = rb * self.fz;
+        out.ty_nm = rrb * self.ty;
+        if lateral {
+            out.fy_n = -(rb * self.fy_shear + self.fy_bulldozing.copysign(tan_beta));
+            out.tx_nm = -rrb * self.tx;
+            out.tz_nm = -rrb * self.tz;
+        }
+    }
+}
+
 impl WheelTerrain {
     /// Bind a wheel, a soil and contact parameters under gravity g > 0 \[m s⁻²\].
     ///
@@ -463,16 +481,8 @@ impl WheelTerrain {
             self.integrate_pieces(&mut s, &node, &tip, rim.as_ref(), reversals, k, n);
             false
         };
+        s.scale_into(&mut out, rs, b, node.lateral, tan_beta);
         let rb = rs * b;
-        let rrb = rs * rb;
-        out.fx_n = rb * s.fx;
-        out.fz_n = rb * s.fz;
-        out.ty_nm = rrb * s.ty;
-        if node.lateral {
-            out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
-            out.tx_nm = -rrb * s.tx;
-            out.tz_nm = -rrb * s.tz;
-        }
         // Not finite only where an angle's rate is (a rebound exit angle at hs → 0).
         let rate = has_rate.then_some(rb * s.dfz).filter(|r| r.is_finite());
         (out, rate)
@@ -548,6 +558,20 @@ impl WheelTerrain {
         }
     }
 
+    /// The nodes of the pieces between consecutive breakpoints `bp` (sorted angles, each
+    /// flagged where the integrand is singular), each as its angle, the angle's sine, cosine
+    /// and versine, and its quadrature weight \[rad\].
+    fn piece_nodes<'a>(&'a self, bp: &'a [(f64, bool)]) -> impl Iterator<Item = (f64, (f64, f64, f64), f64)> + 'a {
+        bp.windows(2).filter(|w| w[1].0 - w[0].0 > 0.0).flat_map(move |w| {
+            let ((lo, slo), (hi, shi)) = (w[0], w[1]);
+            let len = hi - lo;
+            self.rule.piece(slo, shi).iter().map(move |&(t, wt)| {
+                let th = lo + len * t;
+                (th, sin_cos_vers(th), wt * len)
+            })
+        })
+    }
+
     /// The contact integrals under a shear reversal: the contact is cut at every entry,
     /// exit and maximum-stress angle and at each sign change of the shear displacement
     /// (treated as an end point like an entry angle), and the equivalent stress is
@@ -587,28 +611,18 @@ impl WheelTerrain {
         let mu = self.geom.area_ratio();
         let (rs, r) = (self.geom.outer_radius_m(), self.geom.radius_m());
         let vers_rim_entry = rim.map_or(0.0, |a| sin_cos_vers(a.entry).2);
-        for w in bp.windows(2) {
-            let (a, sa) = w[0];
-            let (bb, sb) = w[1];
-            let len = bb - a;
-            if len <= 0.0 {
-                continue;
-            }
-            for &(t, wt) in self.rule.piece(sa, sb) {
-                let th = a + len * t;
-                let trig = sin_cos_vers(th);
-                let sigma_tip = normal_stress_vers(th, trig.2, tip, node.vers_entry, rs, k, n);
-                let sigma = match rim {
-                    Some(rim) => equivalent_stress(
-                        mu,
-                        sigma_tip,
-                        normal_stress_vers(th, trig.2, rim, vers_rim_entry, r, k, n),
-                    ),
-                    None if self.geom.has_grousers() => mu * sigma_tip,
-                    None => sigma_tip,
-                };
-                node.add::<false>(s, wt * len, th, trig, sigma, true, NodeRates::default());
-            }
+        for (th, trig, wq) in self.piece_nodes(bp) {
+            let sigma_tip = normal_stress_vers(th, trig.2, tip, node.vers_entry, rs, k, n);
+            let sigma = match rim {
+                Some(rim) => equivalent_stress(
+                    mu,
+                    sigma_tip,
+                    normal_stress_vers(th, trig.2, rim, vers_rim_entry, r, k, n),
+                ),
+                None if self.geom.has_grousers() => mu * sigma_tip,
+                None => sigma_tip,
+            };
+            node.add::<false>(s, wq, th, trig, sigma, true, NodeRates::default());
         }
     }
 }

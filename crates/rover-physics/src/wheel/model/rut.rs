@@ -207,35 +207,16 @@ impl WheelTerrain {
         let rim_vers = rim.map_or(0.0, |a| sin_cos_vers(a.entry).2);
         let mu = self.geom.area_ratio();
         let mut s = Sums::default();
-        for w in bp.windows(2) {
-            let (lo, slo) = w[0];
-            let (hi, shi) = w[1];
-            let len = hi - lo;
-            if len <= 0.0 {
-                continue;
-            }
-            for &(t, wt) in self.rule.piece(slo, shi) {
-                let th = lo + len * t;
-                let trig = sin_cos_vers(th);
-                let st = stress(th, &tip, tip_vers, rs, &tip_rut);
-                let sigma = match &rim {
-                    Some(rim) => equivalent_stress(mu, st, stress(th, rim, rim_vers, r, &rim_rut)),
-                    None if lugged => mu * st,
-                    None => st,
-                };
-                node.add::<false>(&mut s, wt * len, th, trig, sigma, true, NodeRates::default());
-            }
+        for (th, trig, wq) in self.piece_nodes(bp) {
+            let st = stress(th, &tip, tip_vers, rs, &tip_rut);
+            let sigma = match &rim {
+                Some(rim) => equivalent_stress(mu, st, stress(th, rim, rim_vers, r, &rim_rut)),
+                None if lugged => mu * st,
+                None => st,
+            };
+            node.add::<false>(&mut s, wq, th, trig, sigma, true, NodeRates::default());
         }
-        let rb = rs * b;
-        let rrb = rs * rb;
-        out.fx_n = rb * s.fx;
-        out.fz_n = rb * s.fz;
-        out.ty_nm = rrb * s.ty;
-        if node.lateral {
-            out.fy_n = -(rb * s.fy_shear + s.fy_bulldozing.copysign(tan_beta));
-            out.tx_nm = -rrb * s.tx;
-            out.tz_nm = -rrb * s.tz;
-        }
+        s.scale_into(&mut out, rs, b, node.lateral, tan_beta);
         out
     }
 }
