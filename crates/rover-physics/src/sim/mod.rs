@@ -156,7 +156,7 @@ pub fn simulate(
                 (Stop::Stalled, "stalled")
             };
             let note = format!(
-                "the rover stopped for good at t = {:.1} s at ({:.2}, {:.2}) m, {what}: its forward speed stayed below {} of the command for {STALL_S} s; the run ends at t = {t:.1} s",
+                "the rover stopped for good at t = {:.1} s at ({:.2}, {:.2}) m, {what}: its forward speed stayed below {} of the command, with no progress along its path, for {STALL_S} s; the run ends at t = {t:.1} s",
                 s.t_s,
                 s.at_m[0],
                 s.at_m[1],
