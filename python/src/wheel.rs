@@ -7,6 +7,7 @@ use crate::soil::soil_arg;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use rayon::prelude::*;
+use rover_io::wheel_file::{EQUILIBRIUM_COLUMNS, equilibrium_values};
 use rover_physics::PhysicsError;
 use rover_physics::wheel::{
     ContactParams, Equilibrium as CoreEquilibrium, Grousers, ShearMode, WheelForces, WheelGeometry, WheelTerrain,
@@ -671,26 +672,16 @@ fn equilibrium_points<'py>(
                 .collect()
         })
     });
-    let mut cols: Vec<Vec<f64>> = (0..11).map(|_| Vec::with_capacity(n)).collect();
+    let mut cols: Vec<Vec<f64>> = (0..1 + EQUILIBRIUM_COLUMNS.len())
+        .map(|_| Vec::with_capacity(n))
+        .collect();
     let mut iterations: Vec<i64> = Vec::with_capacity(n);
     let mut status: Vec<u8> = Vec::with_capacity(n);
     for (i, r) in results.iter().enumerate() {
         match r {
             Ok(e) => {
-                let f = &e.forces;
-                for (c, v) in cols.iter_mut().zip([
-                    f.sinkage_m,
-                    f.angles.entry.to_degrees(),
-                    f.angles.max.to_degrees(),
-                    f.angles.exit.to_degrees(),
-                    f.fx_n,
-                    f.fy_n,
-                    f.fz_n,
-                    f.ty_nm,
-                    f.tx_nm,
-                    f.tz_nm,
-                    e.dp_per_w(),
-                ]) {
+                let values = std::iter::once(e.forces.sinkage_m).chain(equilibrium_values(e));
+                for (c, v) in cols.iter_mut().zip(values) {
                     c.push(v);
                 }
                 iterations.push(e.iterations as i64);
@@ -727,22 +718,7 @@ fn equilibrium_points<'py>(
     d.set_item("slip", batch::array(py, shape, slip)?)?;
     d.set_item("slip_angle_deg", batch::array(py, shape, beta_deg)?)?;
     d.set_item("load_n", batch::array(py, shape, load)?)?;
-    for (name, c) in [
-        "sinkage_m",
-        "entry_angle_deg",
-        "max_stress_angle_deg",
-        "exit_angle_deg",
-        "drawbar_pull_n",
-        "lateral_force_n",
-        "normal_force_n",
-        "torque_nm",
-        "moment_x_nm",
-        "moment_z_nm",
-        "dp_per_w",
-    ]
-    .into_iter()
-    .zip(cols)
-    {
+    for (name, c) in std::iter::once("sinkage_m").chain(EQUILIBRIUM_COLUMNS).zip(cols) {
         d.set_item(name, batch::array(py, shape, c)?)?;
     }
     d.set_item("iterations", batch::array(py, shape, iterations)?)?;

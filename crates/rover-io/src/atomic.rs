@@ -158,7 +158,9 @@ mod tests {
             .filter(|e| e.file_name().to_string_lossy().contains(".tmp"))
             .collect();
         assert!(leftovers.is_empty());
-        assert!(IN_FLIGHT.lock().unwrap().is_empty());
+        // Other tests of this process write at the same time: only this test's own
+        // temporaries must be gone from the list.
+        assert!(!IN_FLIGHT.lock().unwrap().iter().any(|p| p.starts_with(&dir)));
         std::fs::remove_dir_all(&dir).unwrap();
     }
 

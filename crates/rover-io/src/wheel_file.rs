@@ -251,6 +251,40 @@ pub fn load_wheel_file(path: &Path) -> Result<WheelFile> {
     WheelFile::parse(&read_text(path)?, path)
 }
 
+/// The result columns of a wheel's load equilibrium after its sinkage and rim sinkage, in
+/// the order of every wheel table (`rover-mdo wheel`, the testbed sweep, Python's
+/// `equilibrium_batch`; the names are docs/nomenclature.md's).
+pub const EQUILIBRIUM_COLUMNS: [&str; 10] = [
+    "entry_angle_deg",
+    "max_stress_angle_deg",
+    "exit_angle_deg",
+    "drawbar_pull_n",
+    "lateral_force_n",
+    "normal_force_n",
+    "torque_nm",
+    "moment_x_nm",
+    "moment_z_nm",
+    "dp_per_w",
+];
+
+/// The values of [`EQUILIBRIUM_COLUMNS`] for one equilibrium (angles in degrees, at the
+/// edge).
+pub fn equilibrium_values(e: &rover_physics::wheel::Equilibrium) -> [f64; 10] {
+    let f = &e.forces;
+    [
+        f.angles.entry.to_degrees(),
+        f.angles.max.to_degrees(),
+        f.angles.exit.to_degrees(),
+        f.fx_n,
+        f.fy_n,
+        f.fz_n,
+        f.ty_nm,
+        f.tx_nm,
+        f.tz_nm,
+        e.dp_per_w(),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,7 +1,7 @@
 //! `rover-mdo testbed`: the seed's single-wheel testbed (§5.2) — slip sweeps of its three
 //! wheels at their loads on KLS-1 under Earth gravity, beside the measured values.
 
-use super::wheel::{COLUMNS, row};
+use super::wheel::{columns, row};
 use anyhow::{Context, Result};
 use clap::Args;
 use rover_design::testbed::{SEED_TESTBED, SweepPoint, TESTBED_GRAVITY_M_S2, TESTBED_SLIPS, slip_sweep};
@@ -79,7 +79,7 @@ pub fn run(a: TestbedArgs) -> Result<()> {
         .context("--slip-step")?;
     let models = testbed_models(&soil)?;
     let slips = super::wheel::parse_values("--slip-step", &format!("0:0.9:{}", a.slip_step))?;
-    let mut sweep = Table::new(std::iter::once("wheel").chain(COLUMNS));
+    let mut sweep = Table::new(std::iter::once("wheel").chain(columns()));
     let mut curves: Vec<(&str, Vec<SweepPoint>)> = Vec::new();
     for (name, model, load) in &models {
         let pts = slip_sweep(model, *load, 0.0, &slips);

@@ -6,6 +6,7 @@ use super::soil::soil_from_flags;
 use anyhow::{Context, Result, anyhow, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use rover_design::testbed::SweepPoint;
+use rover_io::wheel_file::{EQUILIBRIUM_COLUMNS, equilibrium_values};
 use rover_io::{Cell, ContactFile, Table, WheelFile};
 use rover_physics::PhysicsError;
 use rover_physics::wheel::{ContactParams, Grousers, WheelGeometry, WheelTerrain};
@@ -290,25 +291,12 @@ impl WheelFlags {
 }
 
 /// Column names of wheel tables (fixed in docs/nomenclature.md).
-pub const COLUMNS: [&str; 17] = [
-    "slip",
-    "slip_angle_deg",
-    "load_n",
-    "sinkage_m",
-    "rim_sinkage_m",
-    "entry_angle_deg",
-    "max_stress_angle_deg",
-    "exit_angle_deg",
-    "drawbar_pull_n",
-    "lateral_force_n",
-    "normal_force_n",
-    "torque_nm",
-    "moment_x_nm",
-    "moment_z_nm",
-    "dp_per_w",
-    "iterations",
-    "status",
-];
+pub fn columns() -> Vec<&'static str> {
+    let mut c = vec!["slip", "slip_angle_deg", "load_n", "sinkage_m", "rim_sinkage_m"];
+    c.extend(EQUILIBRIUM_COLUMNS);
+    c.extend(["iterations", "status"]);
+    c
+}
 
 /// One table row for a sweep point; a failed point keeps its inputs and its status.
 pub fn row(p: &SweepPoint) -> Vec<Cell> {
@@ -321,27 +309,14 @@ pub fn row(p: &SweepPoint) -> Vec<Cell> {
         Ok(e) => {
             let f = &e.forces;
             let mut r = inputs.to_vec();
-            r.extend([
-                f.sinkage_m.into(),
-                f.rim_sinkage_m.into(),
-                f.angles.entry.to_degrees().into(),
-                f.angles.max.to_degrees().into(),
-                f.angles.exit.to_degrees().into(),
-                f.fx_n.into(),
-                f.fy_n.into(),
-                f.fz_n.into(),
-                f.ty_nm.into(),
-                f.tx_nm.into(),
-                f.tz_nm.into(),
-                e.dp_per_w().into(),
-                e.iterations.into(),
-                "ok".into(),
-            ]);
+            r.extend([f.sinkage_m.into(), f.rim_sinkage_m.into()]);
+            r.extend(equilibrium_values(e).map(Cell::from));
+            r.extend([e.iterations.into(), "ok".into()]);
             r
         }
         Err(err) => {
             let mut r = inputs.to_vec();
-            r.extend(std::iter::repeat_n(Cell::Empty, COLUMNS.len() - 4));
+            r.extend(std::iter::repeat_n(Cell::Empty, columns().len() - 4));
             r.push(
                 match err {
                     PhysicsError::Buried { .. } => "buried",
@@ -381,7 +356,7 @@ fn single(flags: &WheelFlags) -> Result<()> {
         .model
         .equilibrium(load, slip, beta_deg.to_radians(), None)
         .context("load equilibrium")?;
-    let mut t = Table::new(COLUMNS);
+    let mut t = Table::new(columns());
     t.push(row(&SweepPoint {
         slip,
         slip_angle_rad: beta_deg.to_radians(),
@@ -452,7 +427,7 @@ fn sweep(a: &SweepArgs) -> Result<()> {
         setup.loads.len() as f64 * setup.slips.len() as f64 * setup.slip_angles_deg.len() as f64,
         rover_physics::limits::MAX_WHEEL_SWEEP_POINTS,
     )?;
-    let mut t = Table::new(COLUMNS);
+    let mut t = Table::new(columns());
     let mut points = Vec::new();
     for &load in &setup.loads {
         for &beta in &setup.slip_angles_deg {
