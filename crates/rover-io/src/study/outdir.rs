@@ -204,21 +204,6 @@ fn listed_files(dir: &Path, base: &Path, cmd: StudyCommand, written: &[PathBuf])
     Ok(files)
 }
 
-/// After a run wrote `written` (absolute paths inside `dir`) in place: remove what the
-/// previous run wrote and this one did not, and write this run's manifest. Returns the
-/// manifest's path. ([`Staging`] swaps a whole run in instead.)
-pub fn finish(dir: &Path, cmd: StudyCommand, run_id: &str, written: &[PathBuf]) -> Result<PathBuf> {
-    let files = listed_files(dir, dir, cmd, written)?;
-    if let Some(prev) = previous_run(dir)?
-        && cmd.covers(prev.command)
-    {
-        remove_listed(dir, &prev.files, &files)?;
-    }
-    let path = dir.join(MANIFEST);
-    write_file(&path, manifest_json(cmd, run_id, files).as_bytes())?;
-    Ok(path)
-}
-
 /// The optimization's checkpoint, written into the directory while the optimization runs
 /// (so that `--resume` finds it whatever happens next), not staged.
 const CHECKPOINT: &str = "checkpoint.json";
@@ -358,11 +343,23 @@ mod tests {
         p
     }
 
+    /// A whole run of `cmd` writing `files` (relative paths), staged and swapped in.
+    fn run(d: &Path, cmd: StudyCommand, run_id: &str, files: &[&str]) {
+        let stage = Staging::begin(d).unwrap();
+        std::fs::create_dir_all(stage.path().join("plots")).unwrap();
+        let w: Vec<PathBuf> = files.iter().map(|f| touch(stage.path(), f)).collect();
+        stage.commit(cmd, run_id, &w).unwrap();
+    }
+
     #[test]
     fn regression_sensitivity_after_optimize_is_refused_naming_the_previous_run() {
         let d = dir("refuse");
-        let w = vec![touch(&d, "pareto_front.csv"), touch(&d, "report.html")];
-        finish(&d, StudyCommand::Optimize, "run-1", &w).unwrap();
+        run(
+            &d,
+            StudyCommand::Optimize,
+            "run-1",
+            &["pareto_front.csv", "report.html"],
+        );
         let e = prepare(&d, StudyCommand::Sensitivity, false).unwrap_err().to_string();
         assert!(e.contains("`rover-mdo optimize`"), "{e}");
         assert!(
@@ -379,8 +376,12 @@ mod tests {
     #[test]
     fn replace_removes_the_previous_outputs_when_the_new_run_is_swapped_in() {
         let d = dir("replace");
-        let w = vec![touch(&d, "pareto_front.csv"), touch(&d, "plots/pareto.svg")];
-        finish(&d, StudyCommand::Optimize, "run-1", &w).unwrap();
+        run(
+            &d,
+            StudyCommand::Optimize,
+            "run-1",
+            &["pareto_front.csv", "plots/pareto.svg"],
+        );
         let to_remove = prepare(&d, StudyCommand::Sensitivity, true).unwrap();
         assert_eq!(to_remove.len(), 2, "{to_remove:?}");
         assert!(
@@ -405,8 +406,7 @@ mod tests {
     #[test]
     fn a_swap_cut_short_is_completed_by_the_next_and_a_staging_cut_short_changes_nothing() {
         let d = dir("swap");
-        let w = vec![touch(&d, "a.csv"), touch(&d, "old.csv")];
-        finish(&d, StudyCommand::Study, "run-1", &w).unwrap();
+        run(&d, StudyCommand::Study, "run-1", &["a.csv", "old.csv"]);
         // Committed, not moved: as a kill right after the commit point leaves it.
         let commit = d.join(COMMIT_DIR);
         std::fs::create_dir_all(commit.join("plots")).unwrap();
@@ -433,11 +433,9 @@ mod tests {
     #[test]
     fn a_covering_run_removes_the_files_it_did_not_write_again() {
         let d = dir("stale");
-        let w = vec![touch(&d, "scenarios.csv"), touch(&d, "report.html")];
-        finish(&d, StudyCommand::Study, "run-1", &w).unwrap();
+        run(&d, StudyCommand::Study, "run-1", &["scenarios.csv", "report.html"]);
         // The next study has its scenarios switched off.
-        let w2 = vec![touch(&d, "report.html")];
-        finish(&d, StudyCommand::Study, "run-2", &w2).unwrap();
+        run(&d, StudyCommand::Study, "run-2", &["report.html"]);
         assert!(!d.join("scenarios.csv").exists() && d.join("report.html").exists());
         let m = previous_run(&d).unwrap().unwrap();
         assert_eq!((m.run_id.as_str(), m.files.len()), ("run-2", 1));
@@ -460,7 +458,7 @@ mod tests {
         };
         std::fs::write(d.join(MANIFEST), serde_json::to_string(&m).unwrap()).unwrap();
         prepare(&d, StudyCommand::Sensitivity, true).unwrap();
-        finish(&d, StudyCommand::Study, "y", &[]).unwrap();
+        run(&d, StudyCommand::Study, "y", &[]);
         assert!(outside.exists());
         let _ = std::fs::remove_file(&outside);
         let _ = std::fs::remove_dir_all(&d);
